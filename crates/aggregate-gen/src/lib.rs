@@ -1,0 +1,3 @@
+//! # aggregate-gen
+//!
+//! (filled in by its issue)

@@ -1,0 +1,3 @@
+//! # collision-sim
+//!
+//! (filled in by its issue)

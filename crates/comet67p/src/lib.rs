@@ -1,0 +1,3 @@
+//! # comet67p
+//!
+//! (filled in by its issue)

@@ -1,0 +1,3 @@
+//! # contact-model
+//!
+//! (filled in by its issue)
