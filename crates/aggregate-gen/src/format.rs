@@ -1,0 +1,356 @@
+//! The aggregate file format (`docs/formats.md`): one versioned JSON document per aggregate,
+//! with exact f64 round trip (serde_json `float_roundtrip`, see shared/docs/rust-notes.md) and
+//! atomic writes (temp file + rename).
+
+use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
+
+use glam::DVec3;
+use jkr_contact::Material;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{AggregateError, Result};
+use crate::io::{read_file, write_atomically};
+
+/// The format version this build reads and writes. Bump it on any change of meaning or shape.
+pub const FORMAT_VERSION: u32 = 1;
+
+pub use crate::contact::ContactRecord;
+
+/// One aggregate of identical monomers: the full dynamical state the engine needs to continue
+/// a run exactly, plus where it came from. CGS units, unit in every field name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Aggregate {
+    /// Always [`FORMAT_VERSION`] in memory; checked on read.
+    pub format_version: u32,
+    /// The monomer material (all monomers are identical, radius `material.r0_cm`).
+    pub material: Material,
+    /// Monomer centres (cm). In a periodic box they lie in the engine's primary cell.
+    pub positions_cm: Vec<DVec3>,
+    /// Monomer velocities (cm/s).
+    pub velocities_cm_s: Vec<DVec3>,
+    /// Monomer angular velocities (rad/s).
+    pub angular_velocities_rad_s: Vec<DVec3>,
+    /// Every contact with its full history (pointers, twist, periodic image shift).
+    pub contacts: Vec<ContactRecord>,
+    /// Side of the cubic periodic box (cm); `None` for an open (non-periodic) aggregate.
+    pub box_side_cm: Option<f64>,
+    /// The RNG seed of the step that made the structure (BCCA), if any.
+    pub seed: Option<u64>,
+    /// Every step that produced this aggregate, oldest first.
+    pub provenance: Vec<Provenance>,
+    /// BCCA growth history (one entry per cluster size), kept for the fractal dimension.
+    /// Dropped by steps that destroy the fractal structure (compression, carving).
+    pub bcca_growth: Option<Vec<GrowthLevel>>,
+}
+
+/// One processing step: which code, which operation, with which parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// `aggregate-gen <crate version> (git <rev>)`.
+    pub code_version: String,
+    /// The operation (`bcca`, `compress`, `carve`, `import-lammps`, ...).
+    pub command: String,
+    /// Every parameter of the operation (sorted by name, so the output is deterministic).
+    pub parameters: BTreeMap<String, serde_json::Value>,
+}
+
+impl Provenance {
+    /// A step of this build with the given operation and parameters.
+    pub fn new(command: &str, parameters: BTreeMap<String, serde_json::Value>) -> Self {
+        Self {
+            code_version: code_version(),
+            command: command.to_string(),
+            parameters,
+        }
+    }
+}
+
+/// This build's version string, recorded in every provenance entry.
+pub fn code_version() -> String {
+    format!(
+        "aggregate-gen {} (git {})",
+        env!("CARGO_PKG_VERSION"),
+        env!("AGGREGATE_GEN_GIT_REV")
+    )
+}
+
+/// Statistics of all clusters of one size during BCCA growth (physics.md §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrowthLevel {
+    /// Monomers per cluster, n = 2^level.
+    pub monomers_per_cluster: u64,
+    /// Number of clusters of that size.
+    pub clusters: u64,
+    /// Mean radius of gyration a_g of those clusters (cm, monomer centres).
+    pub radius_of_gyration_mean_cm: f64,
+    /// Standard deviation of a_g between the clusters (cm; 0 for a single cluster).
+    pub radius_of_gyration_std_cm: f64,
+}
+
+/// Reads only the version, so that a newer file is reported as such rather than as garbage.
+#[derive(Deserialize)]
+struct VersionProbe {
+    format_version: Option<serde_json::Value>,
+}
+
+impl Aggregate {
+    /// A fresh aggregate at rest with no contacts, no box and no history.
+    pub fn at_rest(material: Material, positions_cm: Vec<DVec3>) -> Self {
+        let n = positions_cm.len();
+        Self {
+            format_version: FORMAT_VERSION,
+            material,
+            positions_cm,
+            velocities_cm_s: vec![DVec3::ZERO; n],
+            angular_velocities_rad_s: vec![DVec3::ZERO; n],
+            contacts: Vec::new(),
+            box_side_cm: None,
+            seed: None,
+            provenance: Vec::new(),
+            bcca_growth: None,
+        }
+    }
+
+    /// Number of monomers.
+    pub fn monomers(&self) -> usize {
+        self.positions_cm.len()
+    }
+
+    /// Serialises to the canonical bytes of the format (compact JSON and a final newline).
+    pub fn to_json_bytes(&self) -> Result<Vec<u8>> {
+        self.validate()?;
+        let mut bytes = serde_json::to_vec(self).map_err(|e| AggregateError::Invalid {
+            path: None,
+            reason: format!("cannot serialise: {e}"),
+        })?;
+        bytes.push(b'\n');
+        Ok(bytes)
+    }
+
+    /// Parses the canonical bytes, checking the version first and the content after.
+    pub fn from_json_slice(bytes: &[u8]) -> Result<Self> {
+        let corrupt = |source| AggregateError::Corrupt {
+            path: "<memory>".into(),
+            source,
+        };
+        let probe: VersionProbe = serde_json::from_slice(bytes).map_err(corrupt)?;
+        match probe.format_version {
+            Some(serde_json::Value::Number(n)) if n.as_u64() == Some(FORMAT_VERSION as u64) => {}
+            Some(other) => {
+                return Err(AggregateError::UnknownVersion {
+                    path: "<memory>".into(),
+                    found: other.to_string(),
+                    supported: FORMAT_VERSION,
+                })
+            }
+            None => {
+                return Err(AggregateError::invalid(
+                    "no `format_version` key: this is not an aggregate file",
+                ))
+            }
+        }
+        let agg: Aggregate = serde_json::from_slice(bytes).map_err(corrupt)?;
+        agg.validate()?;
+        Ok(agg)
+    }
+
+    /// Reads and validates an aggregate file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let bytes = read_file(path)?;
+        Self::from_json_slice(&bytes).map_err(|e| e.with_path(path))
+    }
+
+    /// Validates, then writes atomically (temp file in the same directory + rename).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let bytes = self.to_json_bytes().map_err(|e| e.with_path(path))?;
+        write_atomically(path, &bytes)
+    }
+
+    /// Checks every structural and physical invariant the rest of the pipeline relies on.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |reason: String| Err(AggregateError::invalid(reason));
+        if self.format_version != FORMAT_VERSION {
+            return Err(AggregateError::UnknownVersion {
+                path: "<memory>".into(),
+                found: self.format_version.to_string(),
+                supported: FORMAT_VERSION,
+            });
+        }
+        self.material.validate()?;
+        let n = self.positions_cm.len();
+        if self.velocities_cm_s.len() != n || self.angular_velocities_rad_s.len() != n {
+            return bad(format!(
+                "{n} positions but {} velocities and {} angular velocities",
+                self.velocities_cm_s.len(),
+                self.angular_velocities_rad_s.len()
+            ));
+        }
+        for (name, v) in [
+            ("positions_cm", &self.positions_cm),
+            ("velocities_cm_s", &self.velocities_cm_s),
+            ("angular_velocities_rad_s", &self.angular_velocities_rad_s),
+        ] {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return bad(format!("{name}[{k}] is not finite"));
+            }
+        }
+        if let Some(l) = self.box_side_cm {
+            if !(l.is_finite() && l > 0.0) {
+                return bad(format!("box_side_cm = {l} must be finite and > 0"));
+            }
+        }
+        let mut seen = HashSet::with_capacity(self.contacts.len());
+        for (k, c) in self.contacts.iter().enumerate() {
+            if !(c.i < c.j && c.j < n) {
+                return bad(format!(
+                    "contact {k} joins monomers {} and {}: need i < j < {n}",
+                    c.i, c.j
+                ));
+            }
+            if self.box_side_cm.is_none() && c.shift != [0, 0, 0] {
+                return bad(format!(
+                    "contact {k} has periodic shift {:?} but the aggregate has no box",
+                    c.shift
+                ));
+            }
+            let unit = |v: DVec3| v.is_finite() && (v.length() - 1.0).abs() < 1e-6;
+            if !(unit(c.n_i) && unit(c.n_j) && c.twist_rad.is_finite()) {
+                return bad(format!(
+                    "contact {k} ({}-{}) has non-unit pointers or a non-finite twist",
+                    c.i, c.j
+                ));
+            }
+            if !seen.insert((c.i, c.j, c.shift)) {
+                return bad(format!("contact {k} ({}-{}) is listed twice", c.i, c.j));
+            }
+        }
+        if let Some(levels) = &self.bcca_growth {
+            if levels.iter().any(|l| {
+                !(l.radius_of_gyration_mean_cm.is_finite()
+                    && l.radius_of_gyration_std_cm.is_finite())
+            }) {
+                return bad("bcca_growth holds a non-finite radius".into());
+            }
+        }
+        Ok(())
+    }
+
+    /// Appends a provenance step of this build.
+    pub(crate) fn push_provenance(
+        &mut self,
+        command: &str,
+        parameters: BTreeMap<String, serde_json::Value>,
+    ) {
+        self.provenance.push(Provenance::new(command, parameters));
+    }
+}
+
+/// Builds a provenance parameter map from `(name, value)` pairs.
+pub(crate) fn params<const K: usize>(
+    pairs: [(&str, serde_json::Value); K],
+) -> BTreeMap<String, serde_json::Value> {
+    pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Aggregate {
+        // Awkward floats on purpose: without float_roundtrip about one in five changes.
+        let positions: Vec<DVec3> = (0..50)
+            .map(|k| {
+                let t = k as f64 * 0.731_234_567_891_234_5;
+                DVec3::new(t.sin() * 1.1e-5, t.cos() * 3.3e-6, (t * 0.1).tan() * 7.0e-6)
+            })
+            .collect();
+        let mut agg = Aggregate::at_rest(Material::ice(), positions);
+        for (k, v) in agg.velocities_cm_s.iter_mut().enumerate() {
+            *v = DVec3::new(0.1 / (k as f64 + 3.0), -1e-3 * k as f64, 1.0 / 3.0);
+        }
+        let e = DVec3::new(1.0, 2.0, 2.0) / 3.0;
+        agg.contacts.push(ContactRecord {
+            i: 0,
+            j: 7,
+            shift: [0, 0, 0],
+            n_i: e,
+            n_j: -e,
+            twist_rad: 1.0e-3 / 7.0,
+        });
+        agg.seed = Some(u64::MAX - 12345);
+        agg.push_provenance("test", params([("x", serde_json::json!(0.1 + 0.2))]));
+        agg
+    }
+
+    #[test]
+    fn write_read_write_gives_identical_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let p1 = dir.path().join("a.json");
+        let p2 = dir.path().join("b.json");
+        let agg = sample();
+        agg.write(&p1).unwrap();
+        let back = Aggregate::read(&p1).unwrap();
+        assert_eq!(agg, back, "every f64 must survive exactly");
+        back.write(&p2).unwrap();
+        assert_eq!(std::fs::read(&p1).unwrap(), std::fs::read(&p2).unwrap());
+    }
+
+    #[test]
+    fn truncated_file_is_reported_as_corrupt() {
+        let bytes = sample().to_json_bytes().unwrap();
+        for cut in [1, bytes.len() / 3, bytes.len() - 3] {
+            let err = Aggregate::from_json_slice(&bytes[..cut]).unwrap_err();
+            assert!(matches!(err, AggregateError::Corrupt { .. }), "{err}");
+            assert!(err.to_string().contains("truncated or corrupted"), "{err}");
+        }
+    }
+
+    #[test]
+    fn unknown_version_is_named() {
+        let text = String::from_utf8(sample().to_json_bytes().unwrap()).unwrap();
+        let text = text.replacen("\"format_version\":1", "\"format_version\":7", 1);
+        let err = Aggregate::from_json_slice(text.as_bytes()).unwrap_err();
+        assert!(
+            matches!(err, AggregateError::UnknownVersion { .. }),
+            "{err}"
+        );
+        assert!(err.to_string().contains("version 7"), "{err}");
+    }
+
+    #[test]
+    fn inconsistent_content_is_rejected() {
+        let mut agg = sample();
+        agg.contacts[0].j = 500;
+        assert!(agg
+            .to_json_bytes()
+            .unwrap_err()
+            .to_string()
+            .contains("contact 0"));
+        let mut agg = sample();
+        agg.velocities_cm_s.pop();
+        assert!(agg.validate().is_err());
+        let mut agg = sample();
+        agg.positions_cm[3].x = f64::NAN;
+        assert!(agg
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("positions_cm[3]"));
+        let err = Aggregate::from_json_slice(b"{\"hello\": 1}").unwrap_err();
+        assert!(err.to_string().contains("not an aggregate"), "{err}");
+    }
+
+    #[test]
+    fn failed_write_leaves_no_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("bad.json");
+        let mut agg = sample();
+        agg.positions_cm[0].y = f64::INFINITY;
+        assert!(agg.write(&p).is_err());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+}

@@ -1,0 +1,31 @@
+//! Atomic file output: every file this crate writes appears complete or not at all.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::{AggregateError, Result};
+
+/// Writes `bytes` to `path` through a temporary file in the same directory, then renames it
+/// into place, so a crash or a full disk never leaves a half-written file behind.
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".aggregate-gen-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| AggregateError::io(path, e))?;
+    tmp.write_all(bytes)
+        .and_then(|_| tmp.as_file_mut().sync_all())
+        .map_err(|e| AggregateError::io(path, e))?;
+    tmp.persist(path)
+        .map_err(|e| AggregateError::io(path, e.error))?;
+    Ok(())
+}
+
+/// Reads a whole file, naming it in the error.
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| AggregateError::io(path, e))
+}

@@ -1,0 +1,2 @@
+//! `aggregate-gen`: command-line front end (filled in below).
+fn main() {}
