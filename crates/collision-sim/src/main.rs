@@ -1,0 +1,263 @@
+//! `collision-sim run --pebble FILE --v0-cm-s V [--seed S] [--out DIR] [--json] ...`
+//!
+//! One pebble-pebble collision (paper Sect. 2.2 and 4) with its outputs in one folder.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use aggregate_gen::Aggregate;
+use clap::{Parser, Subcommand};
+use collision_sim::{
+    finished_run, write_outputs, CollisionError, CollisionParams, CollisionRun, OutputOptions,
+    Progress, StopRule,
+};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "collision-sim",
+    version,
+    about = "Pebble-pebble collisions and the contact-surface measurement"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Collide two copies of a pebble (the second randomly rotated) and measure the contact.
+    Run(RunArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct RunArgs {
+    /// Pebble file (aggregate-gen JSON).
+    #[arg(long)]
+    pebble: PathBuf,
+    /// A different second pebble (same material); default: a copy of --pebble.
+    #[arg(long)]
+    pebble_b: Option<PathBuf>,
+    /// Relative collision speed v0 (cm/s); each pebble moves at v0/2.
+    #[arg(long, allow_negative_numbers = true)]
+    v0_cm_s: f64,
+    /// Seed of the random rotation of the second pebble.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder (default: collision-runs/<pebble>-v0-<V>-seed-<S>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the JSON summary on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Normal damping coefficient k_n (paper: 0 in collisions).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    k_n: f64,
+    /// Time step in units of t_c.
+    #[arg(long, default_value_t = 0.1)]
+    dt_over_tc: f64,
+    /// Hard step cap.
+    #[arg(long, default_value_t = StopRule::default().max_steps)]
+    max_steps: u64,
+    /// Initial gap between the closest monomers of the two pebbles, in r0.
+    #[arg(long, default_value_t = 0.05)]
+    gap_over_r0: f64,
+    /// Steps between samples of the connection time series and the stopping rule.
+    #[arg(long, default_value_t = StopRule::default().check_every_steps)]
+    check_every: u64,
+    /// Steps the settled condition must hold.
+    #[arg(long, default_value_t = StopRule::default().settle_window_steps)]
+    settle_window: u64,
+    /// Relative-speed limit for "settled", as a fraction of v0.
+    #[arg(long, default_value_t = StopRule::default().settle_v_rel_frac)]
+    settle_v_frac: f64,
+    /// 0: the contact set must not change during the settle window; n: the total contact
+    /// count may drift by n (loosened rule).
+    #[arg(long, default_value_t = 0)]
+    contact_tol: usize,
+    /// Steps the separated condition must hold.
+    #[arg(long, default_value_t = StopRule::default().separation_window_steps)]
+    separation_window: u64,
+    /// Write VTK snapshots (first, maximum compression, last).
+    #[arg(long)]
+    vtk: bool,
+    /// Skip the Fig. 3 SVG.
+    #[arg(long)]
+    no_figure: bool,
+    /// Overwrite a folder that already holds a finished run.
+    #[arg(long)]
+    force: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run(args) => match run(&args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
+    }
+}
+
+fn default_out(args: &RunArgs) -> PathBuf {
+    let stem = args
+        .pebble
+        .file_stem()
+        .map_or("pebble".into(), |s| s.to_string_lossy().into_owned());
+    PathBuf::from("collision-runs").join(format!("{stem}-v0-{}-seed-{}", args.v0_cm_s, args.seed))
+}
+
+fn run(args: &RunArgs) -> Result<(), CollisionError> {
+    let params = CollisionParams {
+        v0_cm_s: args.v0_cm_s,
+        seed: args.seed,
+        k_n: args.k_n,
+        dt_over_tc: args.dt_over_tc,
+        gap_over_r0: args.gap_over_r0,
+        stop: StopRule {
+            check_every_steps: args.check_every,
+            settle_window_steps: args.settle_window,
+            settle_v_rel_frac: args.settle_v_frac,
+            contact_change_tol: args.contact_tol,
+            separation_window_steps: args.separation_window,
+            max_steps: args.max_steps,
+        },
+        snapshots: args.vtk,
+    };
+    // Bad parameters fail before any file is read.
+    params.validate()?;
+    let out_dir = args.out.clone().unwrap_or_else(|| default_out(args));
+    if let Some(summary) = finished_run(&out_dir) {
+        if !args.force {
+            eprintln!(
+                "skip: {} already holds a finished run (use --force to overwrite)",
+                out_dir.display()
+            );
+            if args.json {
+                let text = std::fs::read_to_string(&summary).map_err(|e| CollisionError::Io {
+                    path: summary.clone(),
+                    source: e,
+                })?;
+                print!("{text}");
+            }
+            return Ok(());
+        }
+    }
+    let a = Aggregate::read(&args.pebble)?;
+    let mut files = vec![args.pebble.display().to_string()];
+    let b = match &args.pebble_b {
+        Some(p) => {
+            files.push(p.display().to_string());
+            Some(Aggregate::read(p)?)
+        }
+        None => None,
+    };
+    let run =
+        CollisionRun::new_pair(&a, b.as_ref().unwrap_or(&a), params)?.with_pebble_files(files);
+    let n = run.scene().positions_cm.len();
+    log(&format!(
+        "collision-sim: {} monomers, v0 = {} cm/s, dt = {:.3e} s, seed {}, {} rayon threads -> {}",
+        n,
+        args.v0_cm_s,
+        run.dt_s(),
+        args.seed,
+        rayon::current_num_threads(),
+        out_dir.display()
+    ));
+    let mut reporter = Reporter::new(args.max_steps);
+    let out = run.run(|p| reporter.update(p))?;
+    reporter.finish();
+    let opts = OutputOptions {
+        force: args.force,
+        vtk: args.vtk,
+        figure: !args.no_figure,
+    };
+    write_outputs(&out, &out_dir, &opts)?;
+    let r = &out.result;
+    log(&format!(
+        "done: {} ({:?}) after {} steps, {:.1} s; a = {:.4e} cm, r_p = {:.4e} cm, a/r_p = {:.4}, \
+         N_con = {}; momentum error {:.2e}, energy error {:.2e}",
+        r.outcome,
+        r.stop_reason,
+        r.steps,
+        r.wall_s,
+        r.measurements.a_cm,
+        r.measurements.r_p_cm,
+        r.measurements.a_over_rp,
+        r.measurements.n_con,
+        r.momentum_error,
+        r.energy_error
+    ));
+    if args.json {
+        let text = serde_json::to_string(r).map_err(|e| CollisionError::Io {
+            path: out_dir.join("summary.json"),
+            source: e.into(),
+        })?;
+        println!("{text}");
+    }
+    Ok(())
+}
+
+fn log(line: &str) {
+    eprintln!("{line}");
+}
+
+/// indicatif bar on a terminal, a plain log line every 10 s otherwise.
+struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+    last: Instant,
+    touched: bool,
+}
+
+impl Reporter {
+    fn new(max_steps: u64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new(max_steps);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {pos}/{len} steps {msg}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b
+        });
+        Self {
+            bar,
+            last: Instant::now(),
+            touched: false,
+        }
+    }
+
+    fn update(&mut self, p: &Progress) {
+        let s = &p.sample;
+        let msg = format!(
+            "connections {} ({:.4}), cross {}, points {}, v_sep {:.3e} cm/s",
+            s.n_connections,
+            s.connections_rel,
+            s.n_cross_contacts,
+            s.n_contact_points,
+            s.v_sep_cm_s
+        );
+        if let Some(b) = &self.bar {
+            b.set_position(s.step);
+            b.set_message(msg);
+            return;
+        }
+        let first_touch = !self.touched && s.n_cross_contacts > 0;
+        self.touched |= first_touch;
+        if first_touch || self.last.elapsed() >= Duration::from_secs(10) {
+            self.last = Instant::now();
+            log(&format!("step {}/{}: {msg}", s.step, p.max_steps));
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}

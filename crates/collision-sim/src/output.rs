@@ -1,0 +1,211 @@
+//! Per-run output folder: summary.json, connections.csv, contact_points.csv, fig3.svg and
+//! optional VTK snapshots (`snapshot_*.vtp` + `snapshots.pvd`).
+//!
+//! Everything is written into a hidden staging folder next to the target and renamed into place
+//! at the end, so a folder either holds a complete run or nothing new. `summary.json` marks a
+//! finished run: such a folder is left alone unless `force` is set.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+
+use crate::error::{CollisionError, Result};
+use crate::measure::Label;
+use crate::plot::fig3_svg;
+use crate::run::CollisionOutput;
+
+/// Name of the file that marks a finished run.
+pub const SUMMARY_FILE: &str = "summary.json";
+
+/// What to write and whether to overwrite a finished run.
+#[derive(Debug, Clone)]
+pub struct OutputOptions {
+    /// Replace a folder that already holds a finished run.
+    pub force: bool,
+    /// Write the VTK snapshots (needs `CollisionParams::snapshots`).
+    pub vtk: bool,
+    /// Write the Fig. 3 SVG.
+    pub figure: bool,
+}
+
+impl Default for OutputOptions {
+    fn default() -> Self {
+        Self {
+            force: false,
+            vtk: true,
+            figure: true,
+        }
+    }
+}
+
+/// The summary.json path of `dir` when `dir` holds a finished run.
+pub fn finished_run(dir: &Path) -> Option<PathBuf> {
+    let p = dir.join(SUMMARY_FILE);
+    p.is_file().then_some(p)
+}
+
+/// Writes every output of `out` into `dir` (created with its parents), all or nothing.
+pub fn write_outputs(out: &CollisionOutput, dir: &Path, opts: &OutputOptions) -> Result<()> {
+    if finished_run(dir).is_some() && !opts.force {
+        return Err(CollisionError::Finished(dir.to_path_buf()));
+    }
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(|e| CollisionError::io(&parent, e))?;
+    let staging = tempfile::Builder::new()
+        .prefix(".collision-sim-staging-")
+        .tempdir_in(&parent)
+        .map_err(|e| CollisionError::io(&parent, e))?;
+    let st = staging.path();
+    let write = |name: &str, bytes: &[u8]| {
+        let p = st.join(name);
+        std::fs::write(&p, bytes).map_err(|e| CollisionError::io(dir.join(name), e))
+    };
+
+    // connections.csv (paper Fig. 5 time series)
+    write("connections.csv", &csv_bytes(&out.connections, dir)?)?;
+    // contact_points.csv: the final contact points.
+    let mut cp = String::from("i,j,x_cm,y_cm,z_cm\n");
+    for c in &out.contact_points {
+        let p = c.position_cm;
+        let _ = writeln!(cp, "{},{},{:e},{:e},{:e}", c.i, c.j, p.x, p.y, p.z);
+    }
+    write("contact_points.csv", cp.as_bytes())?;
+    // fig3.svg
+    if opts.figure {
+        let m = &out.result.measurements;
+        let title = format!(
+            "{} v0 = {} cm/s, N_p = {}, {}",
+            out.result.inputs.material.name,
+            out.result.inputs.params.v0_cm_s,
+            out.result.inputs.monomers_per_pebble[0],
+            out.result.outcome
+        );
+        let svg = fig3_svg(
+            &out.final_positions_cm,
+            &out.contact_points,
+            m.r_p_cm,
+            m.a_cm,
+            &title,
+        )
+        .map_err(|reason| CollisionError::Plot {
+            path: dir.join("fig3.svg"),
+            reason,
+        })?;
+        write("fig3.svg", svg.as_bytes())?;
+    }
+    // VTK snapshots
+    if opts.vtk {
+        let dt = out.result.inputs.dt_s;
+        let mut pvd = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
+        );
+        let s = &out.snapshots;
+        let mut any = false;
+        for (name, snap) in [
+            ("first", &s.first),
+            ("max_compression", &s.max_compression),
+            ("last", &s.last),
+        ] {
+            if let Some((step, pos)) = snap {
+                let file = format!("snapshot_{name}.vtp");
+                let r0 = out.result.inputs.material.r0_cm;
+                write(&file, vtp(pos, &out.labels, r0).as_bytes())?;
+                let _ = writeln!(
+                    pvd,
+                    "<DataSet timestep=\"{:e}\" part=\"0\" file=\"{file}\"/>",
+                    *step as f64 * dt
+                );
+                any = true;
+            }
+        }
+        pvd.push_str("</Collection>\n</VTKFile>\n");
+        if any {
+            write("snapshots.pvd", pvd.as_bytes())?;
+        }
+    }
+    // summary.json last: it marks the run as finished.
+    let mut summary =
+        serde_json::to_vec_pretty(&out.result).map_err(|e| CollisionError::io(dir, e.into()))?;
+    summary.push(b'\n');
+    write(SUMMARY_FILE, &summary)?;
+
+    // Swap the staging folder into place.
+    let old = if dir.exists() {
+        let aside = tempfile::Builder::new()
+            .prefix(".collision-sim-old-")
+            .tempdir_in(&parent)
+            .map_err(|e| CollisionError::io(&parent, e))?;
+        let aside_path = aside.path().join("run");
+        std::fs::rename(dir, &aside_path).map_err(|e| CollisionError::io(dir, e))?;
+        Some(aside)
+    } else {
+        None
+    };
+    let staged = staging.keep();
+    if let Err(e) = std::fs::rename(&staged, dir) {
+        // Put the old run back and drop the staging folder.
+        if let Some(aside) = &old {
+            let _ = std::fs::rename(aside.path().join("run"), dir);
+        }
+        let _ = std::fs::remove_dir_all(&staged);
+        return Err(CollisionError::io(dir, e));
+    }
+    drop(old); // removes the replaced run
+    Ok(())
+}
+
+fn csv_bytes<T: serde::Serialize>(rows: &[T], dir: &Path) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)
+            .map_err(|e| CollisionError::io(dir.join("connections.csv"), e.into()))?;
+    }
+    w.into_inner()
+        .map_err(|e| CollisionError::io(dir.join("connections.csv"), e.into_error()))
+}
+
+/// A VTK XML PolyData document (ASCII) with one vertex per monomer, its pebble label and radius.
+pub fn vtp(positions_cm: &[DVec3], labels: &[Label], r0_cm: f64) -> String {
+    let n = positions_cm.len();
+    let mut s = String::with_capacity(64 * n + 512);
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    s.push_str("<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
+    let _ = writeln!(
+        s,
+        "<PolyData>\n<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" \
+         NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
+    );
+    s.push_str("<PointData Scalars=\"pebble\">\n");
+    s.push_str("<DataArray type=\"Int32\" Name=\"pebble\" format=\"ascii\">\n");
+    for l in labels {
+        let _ = write!(s, "{l} ");
+    }
+    s.push_str(
+        "\n</DataArray>\n<DataArray type=\"Float64\" Name=\"radius_cm\" format=\"ascii\">\n",
+    );
+    for _ in 0..n {
+        let _ = write!(s, "{r0_cm:e} ");
+    }
+    s.push_str("\n</DataArray>\n</PointData>\n");
+    s.push_str(
+        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+    );
+    for p in positions_cm {
+        let _ = writeln!(s, "{:e} {:e} {:e}", p.x, p.y, p.z);
+    }
+    s.push_str("</DataArray>\n</Points>\n<Verts>\n");
+    s.push_str("<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">\n");
+    for k in 0..n {
+        let _ = write!(s, "{k} ");
+    }
+    s.push_str("\n</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n");
+    for k in 1..=n {
+        let _ = write!(s, "{k} ");
+    }
+    s.push_str("\n</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
+    s
+}
