@@ -209,3 +209,104 @@ pub fn vtp(positions_cm: &[DVec3], labels: &[Label], r0_cm: f64) -> String {
     s.push_str("\n</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n");
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::tests::FreeFlight;
+    use crate::run::{CollisionParams, CollisionRun};
+    use crate::stopping::StopRule;
+    use crate::testing::compact_pebble;
+
+    fn output() -> CollisionOutput {
+        let p = compact_pebble(30, 8);
+        let mut params = CollisionParams::new(1000.0);
+        params.stop = StopRule {
+            check_every_steps: 20,
+            separation_window_steps: 100,
+            ..StopRule::default()
+        };
+        params.snapshots = true;
+        let run = CollisionRun::new(&p, params).unwrap();
+        let ff = FreeFlight::new(run.scene(), run.dt_s());
+        run.run_with(ff, |_| {}).unwrap()
+    }
+
+    #[test]
+    fn writes_all_files_then_skips_or_forces() {
+        let out = output();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("runs").join("one");
+        write_outputs(&out, &dir, &OutputOptions::default()).unwrap();
+        for f in [
+            "summary.json",
+            "connections.csv",
+            "contact_points.csv",
+            "fig3.svg",
+            "snapshot_first.vtp",
+            "snapshot_max_compression.vtp",
+            "snapshot_last.vtp",
+            "snapshots.pvd",
+        ] {
+            assert!(dir.join(f).is_file(), "{f} missing");
+        }
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+        for key in [
+            "outcome",
+            "a_cm",
+            "r_p_cm",
+            "a_over_rp",
+            "n_con",
+            "steps",
+            "momentum_error",
+            "energy_error",
+            "wall_s",
+            "code_version",
+        ] {
+            assert!(summary.get(key).is_some(), "summary lacks {key}");
+        }
+        let csv = std::fs::read_to_string(dir.join("connections.csv")).unwrap();
+        assert!(csv.starts_with("step,time_s,n_connections,connections_rel,"));
+        assert_eq!(csv.lines().count(), out.connections.len() + 1);
+        // A finished run is not overwritten without force, and is left untouched.
+        let before = std::fs::read(dir.join("summary.json")).unwrap();
+        let e = write_outputs(&out, &dir, &OutputOptions::default()).unwrap_err();
+        assert!(matches!(e, CollisionError::Finished(_)), "{e}");
+        assert_eq!(std::fs::read(dir.join("summary.json")).unwrap(), before);
+        // With force it is replaced, and no staging or old folders are left behind.
+        let opts = OutputOptions {
+            force: true,
+            vtk: false,
+            figure: false,
+        };
+        write_outputs(&out, &dir, &opts).unwrap();
+        assert!(!dir.join("fig3.svg").exists() && dir.join("summary.json").is_file());
+        let names: Vec<String> = std::fs::read_dir(dir.parent().unwrap())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, vec!["one".to_string()]);
+    }
+
+    #[test]
+    fn unwritable_target_leaves_nothing() {
+        let out = output();
+        let tmp = tempfile::tempdir().unwrap();
+        let blocker = tmp.path().join("file");
+        std::fs::write(&blocker, b"x").unwrap();
+        let dir = blocker.join("run");
+        assert!(write_outputs(&out, &dir, &OutputOptions::default()).is_err());
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn vtp_is_well_formed() {
+        let s = vtp(&[DVec3::ZERO, DVec3::X], &[0, 1], 1e-5);
+        assert!(
+            s.contains("NumberOfPoints=\"2\"")
+                && s.contains("<DataArray type=\"Int32\" Name=\"offsets\"")
+        );
+        assert!(s.trim_end().ends_with("</VTKFile>"));
+    }
+}

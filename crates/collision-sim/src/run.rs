@@ -494,7 +494,7 @@ pub(crate) fn label_of(k: usize, n_a: usize) -> Label {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::scene::tests::compact_pebble;
+    use crate::testing::compact_pebble;
 
     /// Ballistic motion; contacts are the scene's own contacts plus every cross pair closer than
     /// 2 r0 (O(N^2), tiny tests only). Exercises the driver without the engine.
