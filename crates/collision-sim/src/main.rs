@@ -55,7 +55,7 @@ struct RunArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     k_n: f64,
     /// Time step in units of t_c.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.05)]
     dt_over_tc: f64,
     /// Hard step cap.
     #[arg(long, default_value_t = StopRule::default().max_steps)]
@@ -63,12 +63,12 @@ struct RunArgs {
     /// Initial gap between the closest monomers of the two pebbles, in r0.
     #[arg(long, default_value_t = 0.05)]
     gap_over_r0: f64,
-    /// Steps between samples of the connection time series and the stopping rule.
-    #[arg(long, default_value_t = StopRule::default().check_every_steps)]
-    check_every: u64,
-    /// Steps the settled condition must hold.
-    #[arg(long, default_value_t = StopRule::default().settle_window_steps)]
-    settle_window: u64,
+    /// Time between samples of the connection time series and the stopping rule (t_c).
+    #[arg(long, default_value_t = StopRule::default().check_every_tc)]
+    check_every_tc: f64,
+    /// How long the settled condition must hold (t_c).
+    #[arg(long, default_value_t = StopRule::default().settle_window_tc)]
+    settle_window_tc: f64,
     /// Relative-speed limit for "settled", as a fraction of v0.
     #[arg(long, default_value_t = StopRule::default().settle_v_rel_frac)]
     settle_v_frac: f64,
@@ -76,9 +76,9 @@ struct RunArgs {
     /// count may drift by n (loosened rule).
     #[arg(long, default_value_t = 0)]
     contact_tol: usize,
-    /// Steps the separated condition must hold.
-    #[arg(long, default_value_t = StopRule::default().separation_window_steps)]
-    separation_window: u64,
+    /// How long the separated condition must hold (t_c).
+    #[arg(long, default_value_t = StopRule::default().separation_window_tc)]
+    separation_window_tc: f64,
     /// Write VTK snapshots (first, maximum compression, last).
     #[arg(long)]
     vtk: bool,
@@ -119,11 +119,11 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
         dt_over_tc: args.dt_over_tc,
         gap_over_r0: args.gap_over_r0,
         stop: StopRule {
-            check_every_steps: args.check_every,
-            settle_window_steps: args.settle_window,
+            check_every_tc: args.check_every_tc,
+            settle_window_tc: args.settle_window_tc,
             settle_v_rel_frac: args.settle_v_frac,
             contact_change_tol: args.contact_tol,
-            separation_window_steps: args.separation_window,
+            separation_window_tc: args.separation_window_tc,
             max_steps: args.max_steps,
         },
         snapshots: args.vtk,

@@ -274,4 +274,29 @@ mod tests {
         let none = Measurements::from_points(&[], 4.0, 0.5);
         assert_eq!((none.n_con, none.a_cm, none.a_err_cm), (0, 0.0, None));
     }
+
+    proptest::proptest! {
+        /// a depends only on the y-z projection about the x-axis: invariant under rotations
+        /// about x and translations along x; r_p is invariant under any rigid motion.
+        #[test]
+        fn measures_are_invariant_under_their_symmetries(
+            seed in 0u64..1000, angle in 0.0f64..6.3, shift in -1.0f64..1.0,
+            axis in proptest::array::uniform3(-1.0f64..1.0),
+        ) {
+            let mut rng = Pcg64::new(seed as u128, 2);
+            let pts: Vec<DVec3> = (0..40)
+                .map(|_| DVec3::new(rng.random(), rng.random(), rng.random()) - DVec3::splat(0.5))
+                .collect();
+            let rx = glam::DQuat::from_rotation_x(angle);
+            let moved: Vec<DVec3> = pts.iter().map(|&p| rx * p + DVec3::X * shift).collect();
+            let a0 = contact_surface_radius_cm(&pts);
+            proptest::prop_assert!((contact_surface_radius_cm(&moved) - a0).abs() < 1e-12 * a0);
+            let ax = DVec3::from_array(axis);
+            proptest::prop_assume!(ax.length() > 1e-3);
+            let q = glam::DQuat::from_axis_angle(ax.normalize(), angle);
+            let rigid: Vec<DVec3> = pts.iter().map(|&p| q * p + ax * shift).collect();
+            let r0 = pebble_radius_cm(&pts);
+            proptest::prop_assert!((pebble_radius_cm(&rigid) - r0).abs() < 1e-12 * r0);
+        }
+    }
 }

@@ -222,8 +222,8 @@ mod tests {
         let p = compact_pebble(30, 8);
         let mut params = CollisionParams::new(1000.0);
         params.stop = StopRule {
-            check_every_steps: 20,
-            separation_window_steps: 100,
+            check_every_tc: 1.0,
+            separation_window_tc: 5.0,
             ..StopRule::default()
         };
         params.snapshots = true;

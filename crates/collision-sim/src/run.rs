@@ -37,13 +37,14 @@ pub struct CollisionParams {
 }
 
 impl CollisionParams {
-    /// Defaults for a collision at `v0_cm_s`: seed 0, k_n = 0, dt = 0.1 t_c, gap 0.05 r0.
+    /// Defaults for a collision at `v0_cm_s`: seed 0, k_n = 0, dt = 0.05 t_c (the engine's
+    /// default), gap 0.05 r0.
     pub fn new(v0_cm_s: f64) -> Self {
         Self {
             v0_cm_s,
             seed: 0,
             k_n: 0.0,
-            dt_over_tc: 0.1,
+            dt_over_tc: 0.05,
             gap_over_r0: 0.05,
             stop: StopRule::default(),
             snapshots: false,
@@ -65,15 +66,25 @@ impl CollisionParams {
         if !(self.k_n.is_finite() && self.k_n >= 0.0) {
             return bad("k_n", self.k_n, "finite and >= 0");
         }
-        if !(self.dt_over_tc.is_finite() && self.dt_over_tc > 0.0 && self.dt_over_tc <= 1.0) {
-            return bad("dt_over_tc", self.dt_over_tc, "in (0, 1]");
+        if !(self.dt_over_tc.is_finite() && self.dt_over_tc > 0.0 && self.dt_over_tc <= 0.5) {
+            return bad(
+                "dt_over_tc",
+                self.dt_over_tc,
+                "in (0, 0.5] (engine stability limit)",
+            );
         }
         if !(self.gap_over_r0.is_finite() && self.gap_over_r0 > 0.0 && self.gap_over_r0 < 2.0) {
             return bad("gap_over_r0", self.gap_over_r0, "in (0, 2)");
         }
         let s = &self.stop;
-        if s.check_every_steps == 0 {
-            return bad("check_every_steps", 0.0, ">= 1");
+        for (name, v) in [
+            ("check_every_tc", s.check_every_tc),
+            ("settle_window_tc", s.settle_window_tc),
+            ("separation_window_tc", s.separation_window_tc),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(name, v, "finite and > 0");
+            }
         }
         if s.max_steps == 0 {
             return bad("max_steps", 0.0, ">= 1");
@@ -317,7 +328,8 @@ impl CollisionRun {
         // Momentum of one pebble at the start: m0 n_a |v_a|.
         let p_scale = m0 * (n_a * (n - n_a)) as f64 / n as f64 * v0;
         let rule = self.params.stop.clone();
-        let mut stopper = Stopper::new(rule.clone(), v0);
+        let mut stopper = Stopper::new(rule.clone(), v0, self.params.dt_over_tc);
+        let every = stopper.check_every_steps();
         let mut pairs: Vec<(u32, u32)> = Vec::new();
         let mut series = Vec::new();
         let mut snaps = Snapshots::default();
@@ -398,7 +410,7 @@ impl CollisionRun {
                 break reason;
             }
             // --- advance ---
-            let k = rule.check_every_steps.min(rule.max_steps - step);
+            let k = every.min(rule.max_steps - step);
             dyn_.advance(k)?;
             step += k;
         };
@@ -563,8 +575,8 @@ pub(crate) mod tests {
         let p = compact_pebble(40, 4);
         let mut params = CollisionParams::new(1000.0);
         params.stop = StopRule {
-            check_every_steps: 20,
-            separation_window_steps: 200,
+            check_every_tc: 1.0,
+            separation_window_tc: 10.0,
             max_steps: 200_000,
             ..StopRule::default()
         };

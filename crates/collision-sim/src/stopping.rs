@@ -1,12 +1,13 @@
-//! The stopping rule: a small state machine fed one [`Sample`] every `check_every_steps` steps.
+//! The stopping rule: a small state machine fed one [`Sample`] every `check_every_tc` t_c.
+//! Windows are in units of t_c, so the rule does not change when the time step does.
 //! The criterion is documented in `docs/collisions.md`.
 //!
 //! * **Separated**: the pebbles have touched, and now there is no cross contact and they recede
-//!   (the distance between their centroids grows) in every sample for `separation_window_steps`.
+//!   (the distance between their centroids grows) in every sample for `separation_window_tc`.
 //! * **Settled**: there are cross contacts, the relative centre-of-mass speed stays below
 //!   `settle_v_rel_frac * v0`, and the contact set is unchanged (or, when `contact_change_tol > 0`,
 //!   the cross-contact count is unchanged and the total contact count moves by at most
-//!   `contact_change_tol`) in every sample for `settle_window_steps`.
+//!   `contact_change_tol`) in every sample for `settle_window_tc`.
 //! * **Step cap**: `max_steps` steps were taken.
 
 use serde::{Deserialize, Serialize};
@@ -14,17 +15,17 @@ use serde::{Deserialize, Serialize};
 /// Parameters of the stopping rule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StopRule {
-    /// Steps between two samples (the connection time series has this resolution).
-    pub check_every_steps: u64,
-    /// How long the settled condition must hold.
-    pub settle_window_steps: u64,
+    /// Time between two samples, in t_c (the connection time series has this resolution).
+    pub check_every_tc: f64,
+    /// How long the settled condition must hold, in t_c.
+    pub settle_window_tc: f64,
     /// Relative centre-of-mass speed limit for "settled", as a fraction of v0.
     pub settle_v_rel_frac: f64,
     /// 0: the contact set must be identical across the window; n > 0: the cross-contact count must
     /// be unchanged and the total contact count may drift by at most n (a loosened rule).
     pub contact_change_tol: usize,
-    /// How long the separated condition must hold.
-    pub separation_window_steps: u64,
+    /// How long the separated condition must hold, in t_c.
+    pub separation_window_tc: f64,
     /// Hard step cap.
     pub max_steps: u64,
 }
@@ -32,11 +33,11 @@ pub struct StopRule {
 impl Default for StopRule {
     fn default() -> Self {
         Self {
-            check_every_steps: 50,
-            settle_window_steps: 5000,
+            check_every_tc: 2.5,
+            settle_window_tc: 250.0,
             settle_v_rel_frac: 0.05,
             contact_change_tol: 0,
-            separation_window_steps: 2000,
+            separation_window_tc: 100.0,
             max_steps: 2_000_000,
         }
     }
@@ -46,10 +47,10 @@ impl StopRule {
     /// A loosened rule for the speed-for-accuracy trade: windows divided by `factor`, the
     /// velocity limit multiplied by it, and a contact-count tolerance instead of set identity.
     pub fn loosened(&self, factor: f64) -> Self {
-        let div = |w: u64| ((w as f64 / factor).round() as u64).max(self.check_every_steps);
+        let div = |w: f64| (w / factor).max(self.check_every_tc);
         Self {
-            settle_window_steps: div(self.settle_window_steps),
-            separation_window_steps: div(self.separation_window_steps),
+            settle_window_tc: div(self.settle_window_tc),
+            separation_window_tc: div(self.separation_window_tc),
             settle_v_rel_frac: self.settle_v_rel_frac * factor,
             contact_change_tol: self.contact_change_tol.max(2),
             ..self.clone()
@@ -91,6 +92,9 @@ pub enum StopReason {
 pub struct Stopper {
     rule: StopRule,
     v0_cm_s: f64,
+    check_every_steps: u64,
+    settle_window_steps: u64,
+    separation_window_steps: u64,
     touched: bool,
     separated_since: Option<u64>,
     settled: Option<SettleRef>,
@@ -105,9 +109,14 @@ struct SettleRef {
 }
 
 impl Stopper {
-    /// A fresh machine for a collision at relative speed `v0_cm_s`.
-    pub fn new(rule: StopRule, v0_cm_s: f64) -> Self {
+    /// A fresh machine for a collision at relative speed `v0_cm_s` with time step
+    /// `dt_over_tc` t_c.
+    pub fn new(rule: StopRule, v0_cm_s: f64, dt_over_tc: f64) -> Self {
+        let steps = |t_tc: f64| ((t_tc / dt_over_tc).round() as u64).max(1);
         Self {
+            check_every_steps: steps(rule.check_every_tc),
+            settle_window_steps: steps(rule.settle_window_tc),
+            separation_window_steps: steps(rule.separation_window_tc),
             rule,
             v0_cm_s,
             touched: false,
@@ -119,6 +128,11 @@ impl Stopper {
     /// The rule this machine applies.
     pub fn rule(&self) -> &StopRule {
         &self.rule
+    }
+
+    /// Steps between two samples.
+    pub fn check_every_steps(&self) -> u64 {
+        self.check_every_steps
     }
 
     /// Whether the pebbles have touched yet.
@@ -134,7 +148,7 @@ impl Stopper {
         // Separated: after first touch, no cross contact and receding.
         if self.touched && s.n_cross == 0 && s.v_sep_cm_s > 0.0 {
             let since = *self.separated_since.get_or_insert(s.step);
-            if s.step - since >= self.rule.separation_window_steps {
+            if s.step - since >= self.separation_window_steps {
                 return Some(StopReason::Separated);
             }
         } else {
@@ -160,7 +174,7 @@ impl Stopper {
                 });
             }
             let since = self.settled.map_or(s.step, |r| r.since);
-            if s.step - since >= self.rule.settle_window_steps {
+            if s.step - since >= self.settle_window_steps {
                 return Some(StopReason::Settled);
             }
         } else {
@@ -194,11 +208,11 @@ mod tests {
 
     fn rule() -> StopRule {
         StopRule {
-            check_every_steps: 10,
-            settle_window_steps: 100,
+            check_every_tc: 10.0,
+            settle_window_tc: 100.0,
             settle_v_rel_frac: 0.1,
             contact_change_tol: 0,
-            separation_window_steps: 50,
+            separation_window_tc: 50.0,
             max_steps: 10_000,
         }
     }
@@ -216,7 +230,7 @@ mod tests {
 
     #[test]
     fn approach_never_counts_as_separated() {
-        let mut s = Stopper::new(rule(), 100.0);
+        let mut s = Stopper::new(rule(), 100.0, 1.0);
         // Receding with no contacts before any touch (cannot happen physically, but is not a stop).
         for k in 0..100 {
             assert_eq!(s.observe(&sample(k * 10, 5.0, 0, 10, 1)), None);
@@ -225,7 +239,7 @@ mod tests {
 
     #[test]
     fn bounce_stops_after_the_separation_window() {
-        let mut s = Stopper::new(rule(), 100.0);
+        let mut s = Stopper::new(rule(), 100.0, 1.0);
         assert_eq!(s.observe(&sample(0, -100.0, 0, 10, 1)), None);
         assert_eq!(s.observe(&sample(10, -10.0, 3, 13, 2)), None);
         let mut stop = None;
@@ -241,7 +255,7 @@ mod tests {
 
     #[test]
     fn settle_needs_a_constant_contact_set() {
-        let mut s = Stopper::new(rule(), 100.0);
+        let mut s = Stopper::new(rule(), 100.0, 1.0);
         assert_eq!(s.observe(&sample(0, -100.0, 0, 10, 1)), None);
         // Slow but the set keeps changing: no stop.
         for k in 1..30 {
@@ -257,7 +271,7 @@ mod tests {
         }
         assert_eq!(at, Some(400));
         // A fast excursion resets the window.
-        let mut s = Stopper::new(rule(), 100.0);
+        let mut s = Stopper::new(rule(), 100.0, 1.0);
         for k in 0..8 {
             assert_eq!(s.observe(&sample(k * 10, 1.0, 4, 14, 7)), None);
         }
@@ -277,8 +291,8 @@ mod tests {
             ..rule()
         }
         .loosened(2.0);
-        assert_eq!(r.settle_window_steps, 50);
-        let mut s = Stopper::new(r, 100.0);
+        assert_eq!(r.settle_window_tc, 50.0);
+        let mut s = Stopper::new(r, 100.0, 1.0);
         assert_eq!(s.observe(&sample(0, 1.0, 4, 14, 1)), None);
         assert_eq!(s.observe(&sample(30, 1.0, 4, 16, 2)), None);
         assert_eq!(
@@ -291,6 +305,7 @@ mod tests {
                 ..rule()
             },
             100.0,
+            1.0,
         );
         assert_eq!(
             s.observe(&sample(200, -100.0, 0, 1, 1)),
