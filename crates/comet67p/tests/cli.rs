@@ -1,0 +1,201 @@
+//! The `comet67p` binary: outputs parse, keys carry units, bad input exits non-zero.
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_comet67p"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn ok_json(args: &[&str]) -> serde_json::Value {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+fn fails_with(args: &[&str], needle: &str) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr {err:?} lacks {needle:?}"
+    );
+}
+
+#[test]
+fn table_json_rows_have_the_issue_keys() {
+    let v = ok_json(&[
+        "table",
+        "--material",
+        "silicate",
+        "--t-agg-pa",
+        "100",
+        "--points",
+        "7",
+        "--json",
+    ]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 7);
+    for key in [
+        "phi_p",
+        "a_over_rp",
+        "v0_cm_s",
+        "p_comp_pa",
+        "p_cp_pa",
+        "r_bounce_um",
+    ] {
+        assert!(
+            rows.iter()
+                .all(|r| r[key].as_f64().is_some_and(f64::is_finite)),
+            "{key}"
+        );
+    }
+    // First row at the Eq. 21 bound 0.2711, last at the 0.7 cap.
+    assert!((rows[0]["phi_p"].as_f64().unwrap() - 0.2711).abs() < 1e-4);
+    assert_eq!(rows[6]["phi_p"].as_f64().unwrap(), 0.7);
+}
+
+#[test]
+fn table_csv_has_a_header_and_points_rows() {
+    let out = run(&[
+        "table",
+        "--material",
+        "ice",
+        "--t-agg-pa",
+        "1.5",
+        "--points",
+        "4",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[0],
+        "phi_p,a_over_rp,v0_cm_s,p_comp_pa,p_cp_pa,r_bounce_um"
+    );
+    assert_eq!(lines.len(), 5);
+}
+
+#[test]
+fn summary_json_has_the_headline_keys() {
+    let v = ok_json(&["summary", "--json"]);
+    assert!((v["p_c_pa"].as_f64().unwrap() - 105.5).abs() < 0.1);
+    let mats = v["materials"].as_array().unwrap();
+    assert_eq!(mats.len(), 2);
+    for m in mats {
+        for key in [
+            "phi_p_min",
+            "a_over_rp_min",
+            "a_over_rp_max",
+            "phi_p_max_v0_below_threshold",
+            "r_bounce_max_um",
+            "p_c_pa",
+        ] {
+            assert!(m[key].as_f64().is_some(), "{key}");
+        }
+        let per = m["per_t_agg"].as_array().unwrap();
+        assert_eq!(per.len(), 2);
+        assert!(per[0].get("phi_p_p_comp_equals_p_cp").is_some());
+    }
+}
+
+#[test]
+fn params_file_and_flags_override_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("comet.json");
+    std::fs::write(
+        &path,
+        r#"{"name": "test comet", "bulk_density_g_cm3": 0.4}"#,
+    )
+    .unwrap();
+    let p = path.to_str().unwrap();
+    let v = ok_json(&["--params", p, "params"]);
+    assert_eq!(v["name"], "test comet");
+    assert_eq!(v["bulk_density_g_cm3"].as_f64(), Some(0.4));
+    // A flag beats the file; global flags may follow the subcommand.
+    let v = ok_json(&["params", "--params", p, "--bulk-density-g-cm3", "0.3"]);
+    assert_eq!(v["bulk_density_g_cm3"].as_f64(), Some(0.3));
+    // 0.4 / (2.65 * 0.740480) = 0.20384.
+    let v = ok_json(&["--params", p, "summary", "--material", "silicate", "--json"]);
+    assert!((v["phi_p_min"].as_f64().unwrap() - 0.20384).abs() < 1e-5);
+}
+
+#[test]
+fn figure_is_written_as_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fig7.svg");
+    let out = run(&["figure", "--out", path.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("ice pebbles") && svg.contains("silicate pebbles"));
+    // Only the figure is left in the directory (the temporary file was renamed).
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn bad_input_exits_non_zero_with_a_clear_message() {
+    let table = |t: &'static str| ["table", "--material", "ice", "--t-agg-pa", t];
+    fails_with(&table("0"), "t_agg_pa");
+    fails_with(&table("-5"), "t_agg_pa");
+    fails_with(
+        &["table", "--material", "water", "--t-agg-pa", "1.5"],
+        "unknown pebble material",
+    );
+    fails_with(
+        &[
+            "--bulk-density-g-cm3",
+            "0.9",
+            "table",
+            "--material",
+            "ice",
+            "--t-agg-pa",
+            "1.5",
+        ],
+        "too high for ice pebbles",
+    );
+    fails_with(
+        &[
+            "point",
+            "--material",
+            "ice",
+            "--t-agg-pa",
+            "1.5",
+            "--phi-p",
+            "0.3",
+        ],
+        "outside the allowed range",
+    );
+    fails_with(
+        &[
+            "point",
+            "--material",
+            "silicate",
+            "--t-agg-pa",
+            "1.5",
+            "--phi-p",
+            "0.72",
+        ],
+        "outside the allowed range",
+    );
+    fails_with(&["--t-agg-min-pa", "0", "summary"], "t_agg_min_pa");
+    fails_with(
+        &["--params", "/no/such/file.json", "summary"],
+        "cannot read params file",
+    );
+    fails_with(
+        &["--ice-material", "unobtainium", "summary"],
+        "unknown material",
+    );
+}
