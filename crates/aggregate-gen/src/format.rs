@@ -249,11 +249,25 @@ impl Aggregate {
     }
 }
 
-/// Builds a provenance parameter map from `(name, value)` pairs.
-pub(crate) fn params<const K: usize>(
-    pairs: [(&str, serde_json::Value); K],
-) -> BTreeMap<String, serde_json::Value> {
-    pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+/// Origin of the periodic cell that holds `positions` (each axis): 0 when they all lie in
+/// `[0, L)`, `-L/2` when they lie in `[-L/2, L/2)`, otherwise the smallest coordinate.
+pub(crate) fn cell_origin(positions: &[DVec3], l: f64) -> DVec3 {
+    let mut o = DVec3::ZERO;
+    for axis in 0..3 {
+        let (mn, mx) = positions
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x[axis]), b.max(x[axis]))
+            });
+        o[axis] = if mn >= 0.0 && mx < l {
+            0.0
+        } else if mn >= -0.5 * l && mx < 0.5 * l {
+            -0.5 * l
+        } else {
+            mn
+        };
+    }
+    o
 }
 
 #[cfg(test)]
@@ -282,7 +296,9 @@ mod tests {
             twist_rad: 1.0e-3 / 7.0,
         });
         agg.seed = Some(u64::MAX - 12345);
-        agg.push_provenance("test", params([("x", serde_json::json!(0.1 + 0.2))]));
+        let mut p = BTreeMap::new();
+        p.insert("x".to_string(), serde_json::json!(0.1 + 0.2));
+        agg.push_provenance("test", p);
         agg
     }
 

@@ -17,6 +17,14 @@ pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(|e| AggregateError::io(path, e))?;
+    // tempfile creates 0600 files; outputs are ordinary data files.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| AggregateError::io(path, e))?;
+    }
     tmp.write_all(bytes)
         .and_then(|_| tmp.as_file_mut().sync_all())
         .map_err(|e| AggregateError::io(path, e))?;

@@ -4,12 +4,36 @@
 //! ballistic cluster-cluster aggregates (BCCA), their compression in a periodic box, the carved
 //! spherical pebble and the eight-cell merge, plus the aggregate file format every other crate
 //! reads. CGS units throughout; physics references are to `shared/docs/physics.md`.
+//!
+//! ```
+//! use aggregate_gen::{bcca, Aggregate};
+//! use jkr_contact::Material;
+//! let agg = bcca(64, 7, &Material::ice()).unwrap();
+//! assert_eq!(agg.contacts.len(), 63);
+//! let info = agg.info();
+//! assert!((info.mean_coordination - 2.0 * 63.0 / 64.0).abs() < 1e-12);
+//! ```
 
+mod analysis;
+mod bcca;
+mod components;
 mod contact;
 mod error;
 mod format;
 mod io;
+mod lammps;
+mod neighbors;
+mod progress;
+mod vtk;
+mod xyz;
 
+pub use analysis::{fractal_fit, AggregateInfo, FractalFit, FRACTAL_FIT_MIN_MONOMERS};
+pub use bcca::{bcca, bcca_with_progress, MAX_BCCA_MONOMERS};
+pub use components::largest_connected_component;
 pub use contact::ContactRecord;
 pub use error::{AggregateError, Result};
 pub use format::{code_version, Aggregate, GrowthLevel, Provenance, FORMAT_VERSION};
+pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, ImportOptions};
+pub use progress::{NoProgress, Progress};
+pub use vtk::{vtp_string, write_vtp};
+pub use xyz::{read_xyz, LengthUnit};

@@ -1,2 +1,316 @@
-//! `aggregate-gen`: command-line front end (filled in below).
-fn main() {}
+//! `aggregate-gen`: build, compress, carve, inspect and convert dust aggregates (issue 3 §7).
+//!
+//! Every output is written atomically (temp file + rename): a failing command leaves nothing
+//! half-written and exits non-zero with a message naming the problem.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use aggregate_gen::{
+    bcca_with_progress, read_lammps_data, read_xyz, write_lammps_data, write_vtp, Aggregate,
+    AggregateError, ImportOptions, LengthUnit, Progress,
+};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use jkr_contact::Material;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "aggregate-gen",
+    version,
+    about = "Initial pebbles: BCCA growth, periodic compression, carving (Tatsuuma et al. 2025, Section 2.2)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Ballistic cluster-cluster aggregate of N = 2^k monomers.
+    Bcca {
+        /// Number of monomers (a power of two; the paper uses 16384).
+        #[arg(long)]
+        monomers: usize,
+        /// RNG seed (stored in the output).
+        #[arg(long)]
+        seed: u64,
+        /// `ice`, `silicate` or a material JSON file.
+        #[arg(long, default_value = "ice")]
+        material: String,
+        /// Output aggregate file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Compress in a shrinking periodic box to filling factor P, then relax with k_n = 0.1.
+    Compress(CompressArgs),
+    /// Carve the sphere inscribed in the periodic cell (or in the 2x2x2 tiling), relax, clean.
+    Carve(CarveArgs),
+    /// Structure summary (monomers, contacts, coordination, radii, filling factor, D_f).
+    Info {
+        /// Aggregate file.
+        #[arg(long)]
+        input: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Snapshot as VTK XML PolyData (.vtp) for ParaView / VisIt.
+    ExportVtk {
+        /// Aggregate file.
+        #[arg(long)]
+        input: PathBuf,
+        /// Output .vtp file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Leave the contact lines out.
+        #[arg(long)]
+        no_contacts: bool,
+    },
+    /// Import a LAMMPS data file (atom_style sphere, units si) or an XYZ file.
+    Import(ImportArgs),
+    /// Export to a LAMMPS data file (atom_style sphere, units si).
+    Export {
+        /// Aggregate file.
+        #[arg(long)]
+        input: PathBuf,
+        /// Output LAMMPS data file.
+        #[arg(long)]
+        lammps_data: PathBuf,
+    },
+}
+
+#[derive(Debug, Args)]
+struct CompressArgs {
+    /// Input aggregate (BCCA or a partly compressed periodic aggregate).
+    #[arg(long)]
+    input: PathBuf,
+    /// Target filling factor, in (current, sqrt(2) pi / 6).
+    #[arg(long)]
+    phi: f64,
+    /// Dimensionless strain rate C_v = -(dL/dt) t_c / L (default: the calibrated rate).
+    #[arg(long)]
+    strain_rate: Option<f64>,
+    /// Output aggregate file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Pressure (virial) vs filling factor, window-averaged, as CSV.
+    #[arg(long)]
+    pressure_csv: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+struct CarveArgs {
+    /// Compressed periodic aggregate.
+    #[arg(long)]
+    input: PathBuf,
+    /// Tile the cell 2x2x2 first and carve the sphere of radius L.
+    #[arg(long)]
+    merge_eight: bool,
+    /// Output aggregate file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+struct ImportArgs {
+    #[command(flatten)]
+    source: ImportSource,
+    /// Unit of the XYZ coordinates: cm, m, um, nm, angstrom or r0.
+    #[arg(long, default_value = "cm")]
+    xyz_unit: LengthUnit,
+    /// Pairs closer than 2 r0 (1 + tolerance) become contacts.
+    #[arg(long, default_value_t = 0.0)]
+    contact_tolerance: f64,
+    /// `ice`, `silicate` or a material JSON file.
+    #[arg(long)]
+    material: String,
+    /// Output aggregate file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+#[group(required = true, multiple = false)]
+struct ImportSource {
+    /// LAMMPS data file (atom_style sphere, units si).
+    #[arg(long)]
+    lammps_data: Option<PathBuf>,
+    /// XYZ file (`N`, comment, `element x y z` lines).
+    #[arg(long)]
+    xyz: Option<PathBuf>,
+}
+
+/// indicatif on a terminal; otherwise a plain log line to stderr at most every 10 s
+/// (indicatif hides itself off a terminal, shared/docs/rust-notes.md).
+struct CliProgress {
+    bar: Option<ProgressBar>,
+    terminal: bool,
+    phase: String,
+    total: u64,
+    started: Instant,
+    last_log: Instant,
+}
+
+impl CliProgress {
+    fn new() -> Self {
+        Self {
+            bar: None,
+            terminal: std::io::stderr().is_terminal(),
+            phase: String::new(),
+            total: 0,
+            started: Instant::now(),
+            last_log: Instant::now(),
+        }
+    }
+}
+
+impl Progress for CliProgress {
+    fn start(&mut self, phase: &str, total: u64) {
+        self.phase = phase.to_string();
+        self.total = total;
+        self.started = Instant::now();
+        self.last_log = Instant::now();
+        if self.terminal {
+            let bar = ProgressBar::new(total);
+            if let Ok(style) = ProgressStyle::with_template(
+                "{prefix:>10} [{elapsed_precise}] {wide_bar} {pos}/{len} ETA {eta} {msg}",
+            ) {
+                bar.set_style(style);
+            }
+            bar.set_prefix(phase.to_string());
+            self.bar = Some(bar);
+        } else {
+            eprintln!("aggregate-gen: {phase}: started ({total} units)");
+        }
+    }
+
+    fn update(&mut self, done: u64, status: &str) {
+        if let Some(bar) = &self.bar {
+            bar.set_position(done);
+            if !status.is_empty() {
+                bar.set_message(status.to_string());
+            }
+        } else if self.last_log.elapsed() >= Duration::from_secs(10) {
+            self.last_log = Instant::now();
+            let pct = if self.total > 0 {
+                100.0 * done as f64 / self.total as f64
+            } else {
+                0.0
+            };
+            eprintln!(
+                "aggregate-gen: {}: {done}/{} ({pct:.1}%) {:.0} s {status}",
+                self.phase,
+                self.total,
+                self.started.elapsed().as_secs_f64()
+            );
+        }
+    }
+
+    fn finish(&mut self, summary: &str) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+        eprintln!(
+            "aggregate-gen: {}: done in {:.1} s: {summary}",
+            self.phase,
+            self.started.elapsed().as_secs_f64()
+        );
+    }
+}
+
+fn material(spec: &str) -> Result<Material, AggregateError> {
+    Ok(Material::from_name_or_file(spec)?)
+}
+
+fn run(cli: Cli) -> Result<(), AggregateError> {
+    let mut progress = CliProgress::new();
+    match cli.command {
+        Command::Bcca {
+            monomers,
+            seed,
+            material: m,
+            out,
+        } => {
+            let agg = bcca_with_progress(monomers, seed, &material(&m)?, &mut progress)?;
+            agg.write(&out)?;
+        }
+        Command::Compress(args) => compress_cmd(args, &mut progress)?,
+        Command::Carve(args) => carve_cmd(args, &mut progress)?,
+        Command::Info { input, json } => {
+            let info = Aggregate::read(&input)?.info();
+            if json {
+                let text = serde_json::to_string_pretty(&info).expect("AggregateInfo serialises");
+                println!("{text}");
+            } else {
+                println!("monomers                 {}", info.monomers);
+                println!("contacts                 {}", info.contacts);
+                println!("mean coordination        {:.4}", info.mean_coordination);
+                println!(
+                    "radius of gyration       {:.6e} cm",
+                    info.radius_of_gyration_cm
+                );
+                println!(
+                    "characteristic radius    {:.6e} cm",
+                    info.characteristic_radius_cm
+                );
+                println!(
+                    "filling factor           {:.6} ({})",
+                    info.filling_factor, info.filling_factor_method
+                );
+                if let Some(l) = info.box_side_cm {
+                    println!("periodic box side        {l:.6e} cm");
+                }
+                if let Some(d) = info.fractal_dimension {
+                    println!("fractal dimension        {d:.4}");
+                }
+            }
+        }
+        Command::ExportVtk {
+            input,
+            out,
+            no_contacts,
+        } => write_vtp(&Aggregate::read(&input)?, &out, !no_contacts)?,
+        Command::Import(args) => {
+            let m = material(&args.material)?;
+            let opts = ImportOptions {
+                contact_tolerance: args.contact_tolerance,
+            };
+            let agg = match (&args.source.lammps_data, &args.source.xyz) {
+                (Some(p), _) => read_lammps_data(p, &m, &opts)?,
+                (None, Some(p)) => read_xyz(p, &m, args.xyz_unit, &opts)?,
+                (None, None) => unreachable!("clap requires one source"),
+            };
+            agg.write(&args.out)?;
+        }
+        Command::Export { input, lammps_data } => {
+            write_lammps_data(&Aggregate::read(&input)?, &lammps_data)?
+        }
+    }
+    Ok(())
+}
+
+fn compress_cmd(_args: CompressArgs, _progress: &mut CliProgress) -> Result<(), AggregateError> {
+    Err(AggregateError::Engine(
+        "compression needs the jkr-contact engine, which is not built yet".into(),
+    ))
+}
+
+fn carve_cmd(_args: CarveArgs, _progress: &mut CliProgress) -> Result<(), AggregateError> {
+    Err(AggregateError::Engine(
+        "carving needs the jkr-contact engine, which is not built yet".into(),
+    ))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("aggregate-gen: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

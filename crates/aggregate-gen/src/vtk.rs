@@ -1,0 +1,155 @@
+//! Snapshot export as VTK XML PolyData (`.vtp`, ASCII), which ParaView and VisIt open:
+//! points = monomer centres (cm), point data `radius_cm` and `id`, contacts as lines.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::Result;
+use crate::format::Aggregate;
+use crate::io::write_atomically;
+
+/// Renders the `.vtp` document. Contacts that cross the periodic boundary (non-zero shift)
+/// are left out, since a line between the two wrapped centres would span the box.
+pub fn vtp_string(agg: &Aggregate, with_contacts: bool) -> String {
+    let n = agg.monomers();
+    let lines: Vec<(usize, usize)> = if with_contacts {
+        agg.contacts
+            .iter()
+            .filter(|c| c.shift == [0, 0, 0])
+            .map(|c| (c.i, c.j))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut s = String::with_capacity(80 * n + 40 * lines.len() + 1024);
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    s.push_str(
+        "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
+    );
+    s.push_str("  <PolyData>\n");
+    let _ = writeln!(
+        s,
+        "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
+        lines.len()
+    );
+    s.push_str("      <PointData Scalars=\"radius_cm\">\n");
+    s.push_str("        <DataArray type=\"Float64\" Name=\"radius_cm\" format=\"ascii\">\n");
+    for _ in 0..n {
+        let _ = writeln!(s, "          {:e}", agg.material.r0_cm);
+    }
+    s.push_str("        </DataArray>\n");
+    s.push_str("        <DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n");
+    for k in 0..n {
+        let _ = writeln!(s, "          {k}");
+    }
+    s.push_str("        </DataArray>\n");
+    s.push_str("        <DataArray type=\"Float64\" Name=\"velocity_cm_s\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for v in &agg.velocities_cm_s {
+        let _ = writeln!(s, "          {:e} {:e} {:e}", v.x, v.y, v.z);
+    }
+    s.push_str("        </DataArray>\n");
+    s.push_str("      </PointData>\n");
+    s.push_str("      <Points>\n");
+    s.push_str("        <DataArray type=\"Float64\" Name=\"position_cm\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for x in &agg.positions_cm {
+        let _ = writeln!(s, "          {:e} {:e} {:e}", x.x, x.y, x.z);
+    }
+    s.push_str("        </DataArray>\n");
+    s.push_str("      </Points>\n");
+    // One vertex cell per monomer, so that the points render without a Glyph filter.
+    write_cells(&mut s, "Verts", (0..n).map(|k| vec![k]));
+    write_cells(&mut s, "Lines", lines.iter().map(|&(i, j)| vec![i, j]));
+    s.push_str("    </Piece>\n");
+    s.push_str("  </PolyData>\n");
+    s.push_str("</VTKFile>\n");
+    s
+}
+
+fn write_cells(s: &mut String, tag: &str, cells: impl Iterator<Item = Vec<usize>>) {
+    let mut conn = String::new();
+    let mut offs = String::new();
+    let mut offset = 0usize;
+    for cell in cells {
+        conn.push_str("          ");
+        for (k, p) in cell.iter().enumerate() {
+            if k > 0 {
+                conn.push(' ');
+            }
+            let _ = write!(conn, "{p}");
+        }
+        conn.push('\n');
+        offset += cell.len();
+        let _ = writeln!(offs, "          {offset}");
+    }
+    let _ = writeln!(s, "      <{tag}>");
+    let _ = writeln!(
+        s,
+        "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n{conn}        </DataArray>"
+    );
+    let _ = writeln!(
+        s,
+        "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n{offs}        </DataArray>"
+    );
+    let _ = writeln!(s, "      </{tag}>");
+}
+
+/// Writes the `.vtp` file atomically.
+pub fn write_vtp(agg: &Aggregate, path: &Path, with_contacts: bool) -> Result<()> {
+    write_atomically(path, vtp_string(agg, with_contacts).as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bcca::bcca;
+    use jkr_contact::Material;
+
+    #[test]
+    fn counts_and_structure() {
+        let agg = bcca(8, 1, &Material::ice()).unwrap();
+        let s = vtp_string(&agg, true);
+        assert!(s.contains("NumberOfPoints=\"8\"") && s.contains("NumberOfLines=\"7\""));
+        assert_eq!(
+            s.matches("<DataArray").count(),
+            s.matches("</DataArray>").count()
+        );
+        assert!(s.ends_with("</VTKFile>\n"));
+    }
+
+    /// Reads the file back with PyPI's `vtk` when python3 and vtk are available (skips
+    /// otherwise): proves that VTK 9, hence ParaView and VisIt, opens it.
+    #[test]
+    fn vtk_python_reads_it_back_if_available() {
+        let probe = std::process::Command::new("python3")
+            .args(["-c", "import vtk"])
+            .output();
+        if !probe.is_ok_and(|o| o.status.success()) {
+            eprintln!("skipped: python3 with the vtk module is not available");
+            return;
+        }
+        let agg = bcca(32, 4, &Material::ice()).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.vtp");
+        write_vtp(&agg, &p, true).unwrap();
+        let script = format!(
+            "import vtk\nr = vtk.vtkXMLPolyDataReader()\nr.SetFileName({:?})\nr.Update()\n\
+             o = r.GetOutput()\n\
+             print(o.GetNumberOfPoints(), o.GetNumberOfLines(), o.GetPointData().GetArray('radius_cm').GetValue(0))",
+            p.display().to_string()
+        );
+        let out = std::process::Command::new("python3")
+            .args(["-c", &script])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let fields: Vec<&str> = text.split_whitespace().collect();
+        assert_eq!(fields[0], "32");
+        assert_eq!(fields[1], "31");
+        assert_eq!(fields[2].parse::<f64>().unwrap(), 1e-5);
+    }
+}
