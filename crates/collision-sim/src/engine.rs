@@ -1,43 +1,75 @@
-//! Adapter from the jkr-contact engine to the run driver's [`Dynamics`] trait.
-//!
-//! Placeholder until `jkr_contact::engine` lands: building the dynamics fails with a clear error.
+//! Adapter from the jkr-contact engine to the run driver's [`Dynamics`] trait: open
+//! boundaries, no periodic images, `k_n` as given (0 in collisions costs nothing).
+
+use glam::DVec3;
+use jkr_contact::engine::{Boundary, ContactRecord, Engine, EngineConfig};
+use jkr_contact::EnergyLedger;
 
 use crate::error::{CollisionError, Result};
 use crate::run::Dynamics;
 use crate::scene::Scene;
-use glam::DVec3;
 
-/// The jkr-contact engine running a collision scene (open boundaries).
+/// The jkr-contact engine running a collision scene.
 #[derive(Debug)]
 pub(crate) struct EngineDynamics {
-    _private: (),
+    engine: Engine,
+    ledger0: EnergyLedger,
 }
 
 impl EngineDynamics {
-    pub(crate) fn new(_scene: &Scene, _k_n: f64, _dt_s: f64) -> Result<Self> {
-        Err(CollisionError::Engine(
-            "jkr_contact::engine is not available in this build yet".into(),
-        ))
+    pub(crate) fn new(scene: &Scene, k_n: f64, dt_s: f64) -> Result<Self> {
+        let contacts = scene
+            .contacts
+            .iter()
+            .map(|c| ContactRecord {
+                i: c.i,
+                j: c.j,
+                shift: c.shift,
+                n_i: c.n_i,
+                n_j: c.n_j,
+                twist_rad: c.twist_rad,
+            })
+            .collect();
+        let config = EngineConfig {
+            dt_s,
+            k_n,
+            boundary: Boundary::Open,
+        };
+        let engine = Engine::new(
+            &scene.material,
+            scene.positions_cm.clone(),
+            scene.velocities_cm_s.clone(),
+            scene.angular_velocities_rad_s.clone(),
+            contacts,
+            config,
+        )
+        .map_err(|e| CollisionError::Engine(e.to_string()))?;
+        let ledger0 = engine.ledger();
+        Ok(Self { engine, ledger0 })
     }
 }
 
 impl Dynamics for EngineDynamics {
-    fn advance(&mut self, _n: u64) -> Result<()> {
-        unreachable!()
+    fn advance(&mut self, n: u64) -> Result<()> {
+        self.engine.run(n);
+        Ok(())
     }
     fn positions_cm(&self) -> &[DVec3] {
-        unreachable!()
+        self.engine.positions()
     }
     fn velocities_cm_s(&self) -> &[DVec3] {
-        unreachable!()
+        self.engine.velocities()
     }
-    fn contact_pairs(&self, _out: &mut Vec<(u32, u32)>) {
-        unreachable!()
+    fn contact_pairs(&self, out: &mut Vec<(u32, u32)>) {
+        self.engine.contact_pairs(out);
     }
     fn energy_error(&self) -> f64 {
-        unreachable!()
+        self.engine.ledger().relative_error_since(&self.ledger0)
     }
     fn energy_ledger(&self) -> serde_json::Value {
-        unreachable!()
+        serde_json::json!({
+            "initial": self.ledger0,
+            "final": self.engine.ledger(),
+        })
     }
 }
