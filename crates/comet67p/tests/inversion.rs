@@ -10,7 +10,7 @@ fn inversion(c: PebbleComposition) -> Inversion {
     Inversion::new(&CometParams::default(), c).unwrap()
 }
 
-/// Paper Eq. 21 (`eq:phi_p`): phi_p > 0.50 (ice) and 0.27 (silicate), two digits.
+/// Paper `eq:phi_p` (from Eq. 21): phi_p > 0.50 (ice) and 0.27 (silicate), two digits.
 /// Ours: 0.532 / (1.452055 * 0.740480) = 0.4948 and 0.532 / (2.65 * 0.740480) = 0.2711. The
 /// ice value rounds to 0.49, not 0.50: the paper evidently rounded rho_0,ice+sil to 1.45 and
 /// phi_max to 0.74 first (0.532 / (1.45 * 0.74) = 0.4958 -> 0.50); see docs/comet67p.md.
@@ -25,7 +25,7 @@ fn phi_p_lower_bounds_match_the_paper() {
     assert!((ice.phi_p_max - 0.7405).abs() < 1e-4 && ice.phi_p_cap == 0.7);
 }
 
-/// Paper Eq. 27 (`eq:67Pa_rp`): a/r_p = 0.002-0.02 (ice), 0.005-0.09 (silicate), one digit.
+/// Paper `eq:67Pa_rp`: a/r_p = 0.002-0.02 (ice), 0.005-0.09 (silicate), one digit.
 #[test]
 fn a_over_rp_ranges_match_the_paper() {
     let s = summarise(&CometParams::default()).unwrap();
@@ -255,4 +255,29 @@ fn bad_inputs_are_errors() {
         inv.evaluate(1e6, 0.5),
         Err(CometError::ContactWiderThanPebble { .. })
     ));
+}
+
+/// Paper Section 5.2: a larger r0 lowers T_p (~ 1/r0), so a/r_p ~ r0^(1/2) rises, but v0 is
+/// insensitive to r0 at low velocities (v0 ~ (a/r_p)^2 r0^-1, since E_roll ~ r0 and m0 ~ r0^3).
+/// P_comp ~ E_roll / r0^3 ~ r0^-2.
+#[test]
+fn monomer_radius_scalings_match_the_paper() {
+    let big = CometParams {
+        r0_cm: Some(4e-5),
+        ..CometParams::default()
+    };
+    let small_inv = inversion(PebbleComposition::Ice);
+    let big_inv = Inversion::new(&big, PebbleComposition::Ice).unwrap();
+    let mut deviations = Vec::new();
+    for t_agg in [1.5, 0.015] {
+        let base = small_inv.evaluate(t_agg, 0.55).unwrap();
+        let row = big_inv.evaluate(t_agg, 0.55).unwrap();
+        assert!((row.a_over_rp / base.a_over_rp - 2.0).abs() < 1e-12);
+        assert!((row.p_comp_pa / base.p_comp_pa - 1.0 / 16.0).abs() < 1e-12);
+        deviations.push((row.v0_cm_s / base.v0_cm_s - 1.0).abs());
+    }
+    // Exact only for a << r_p: at a/r_p = 0.0027 -> 0.0055 the ratio is off by 0.8%, and the
+    // deviation shrinks ~ linearly with a/r_p (10x smaller a/r_p at T_agg 100x smaller).
+    assert!(deviations[0] < 0.02, "{deviations:?}");
+    assert!(deviations[1] < 0.15 * deviations[0], "{deviations:?}");
 }
