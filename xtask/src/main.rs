@@ -1,5 +1,186 @@
-//! `cargo xtask`: project automation (the sweep, benchmarks).
-fn main() {
-    eprintln!("cargo xtask: no subcommands yet");
-    std::process::exit(2);
+//! `cargo xtask`: project automation (the sweep, benchmarks). See `docs/sweep.md`.
+//!
+//! The `cargo xtask` alias builds this binary in the dev profile; the physics still runs
+//! optimised because the root `Cargo.toml` sets `opt-level = 3` for the five physics crates and
+//! every dependency in the dev profile (only xtask's own glue code is built at opt-level 1).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use xtask::sweep::config::ConfigSource;
+use xtask::sweep::grid::Shard;
+use xtask::sweep::runner::{self, Outcome, RunOptions};
+use xtask::sweep::slurm::{self, SlurmOptions};
+use xtask::sweep::stages::CrateStages;
+
+#[derive(Parser)]
+#[command(
+    name = "cargo xtask",
+    about = "pebble-contact automation: the paper sweep and benchmarks"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run the paper's pipeline over a grid: BCCA -> compression -> carving -> collisions ->
+    /// fits -> figures -> report (OUT/report/index.md). Resumable: rerun to continue.
+    Sweep(SweepArgs),
+    /// Run the engine and model benchmarks (release builds) and write the table into
+    /// docs/performance.md.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    /// Preset (smoke, quick, paper) or the path of a TOML config (copy a preset from
+    /// xtask/presets/ or print one with --print-config).
+    #[arg(long, default_value = "quick", value_name = "smoke|quick|paper|FILE")]
+    preset: String,
+    /// Results folder [default: sweep-out/<config name>].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Run only the K-th of N slices of the grid (1-based), e.g. --shard 2/8.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<Shard>,
+    /// Build the report from a results folder that shards have filled (needs --out).
+    #[arg(long, conflicts_with_all = ["shard", "emit_slurm", "prepare_only"])]
+    merge: bool,
+    /// Write Slurm job scripts (prepare / collide array / merge) into DIR instead of running.
+    #[arg(long, value_name = "DIR")]
+    emit_slurm: Option<PathBuf>,
+    /// With --emit-slurm: number of collision shards (array tasks) [default: one per point].
+    #[arg(long, value_name = "N", requires = "emit_slurm")]
+    shards: Option<usize>,
+    /// Only prepare pebbles (with --shard K/N: the K-th of N slices of the materials).
+    #[arg(long)]
+    prepare_only: bool,
+    /// Start an expensive sweep (the cost estimate is printed first).
+    #[arg(long)]
+    yes: bool,
+    /// If --out holds results of a different config, move it aside (DIR.stale-N) and start fresh.
+    #[arg(long)]
+    force: bool,
+    /// Worker threads [default: one per core]. Results do not depend on it.
+    #[arg(long, value_name = "T")]
+    threads: Option<usize>,
+    /// Print the config's TOML (e.g. a preset, to copy and edit) and exit.
+    #[arg(long)]
+    print_config: bool,
+    /// No progress output on stderr (sweep.log is still written).
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Print the results as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Short runs (smaller sizes, fewer repetitions).
+    #[arg(long)]
+    quick: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r = match cli.cmd {
+        Cmd::Sweep(a) => sweep(a),
+        Cmd::Bench(a) => xtask::bench::run(a.quick, a.json)
+            .map(|_| ())
+            .map_err(|e| e.to_string()),
+    };
+    match r {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn sweep(a: SweepArgs) -> Result<(), String> {
+    let stages = CrateStages;
+    if a.merge {
+        let out = a
+            .out
+            .ok_or("--merge needs --out DIR (the results folder the shards wrote)")?;
+        return report(
+            runner::run_merge(&out, a.quiet, a.threads, &stages).map_err(|e| e.to_string())?,
+        );
+    }
+    let src = ConfigSource::locate(&a.preset).map_err(|e| e.to_string())?;
+    if a.print_config {
+        print!("{}", src.text);
+        return Ok(());
+    }
+    let cfg = src.parse().map_err(|e| e.to_string())?;
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("sweep-out").join(&cfg.name));
+    if let Some(dir) = a.emit_slurm {
+        let out = std::path::absolute(&out).unwrap_or(out);
+        let files = slurm::emit(
+            &dir,
+            &cfg,
+            &src.text,
+            &SlurmOptions {
+                out,
+                shards: a.shards,
+                cpus_per_task: a.threads.unwrap_or(4),
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        for f in &files.files {
+            println!("wrote {}", f.display());
+        }
+        println!(
+            "submit with: bash {}/submit.sh ({} collision shards)",
+            dir.display(),
+            files.shards
+        );
+        return Ok(());
+    }
+    let opts = RunOptions {
+        out,
+        shard: a.shard.unwrap_or(Shard::ALL),
+        force: a.force,
+        yes: a.yes,
+        threads: a.threads,
+        quiet: a.quiet,
+        prepare_only: a.prepare_only,
+    };
+    report(runner::run_sweep(&src, &cfg, &opts, &stages).map_err(|e| e.to_string())?)
+}
+
+fn report(o: Outcome) -> Result<(), String> {
+    match o {
+        Outcome::NothingToDo { points } => println!("nothing to do: all {points} points finished"),
+        Outcome::ShardDone { ran } => println!("shard done: {ran} points run"),
+        Outcome::Prepared { units } => println!("prepared {units} pebble units"),
+        Outcome::Report(s) => {
+            println!("report: {}", s.index.display());
+            for (k, r) in &s.fits {
+                match r {
+                    Ok(f) => println!(
+                        "  {} = {:.4}, sigma^2 = {:.4} (paper {} and {})",
+                        k.symbol(),
+                        f.best,
+                        f.sigma2_min,
+                        k.paper().0,
+                        k.paper().1
+                    ),
+                    Err(e) => println!("  {}: not fitted: {e}", k.symbol()),
+                }
+            }
+            println!(
+                "  {} points, {:.1} s wall time, {:.3e} monomer-steps",
+                s.points, s.wall_s, s.monomer_steps
+            );
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,17 @@
+//! `cargo xtask sweep`: the paper's pipeline over a grid, resumable, shardable, with a report.
+//!
+//! One job per module: `config` (the TOML file), `grid` (points, ids, seeds, shards), `stages`
+//! (the only module that calls the physics crates), `store` (results folder, atomic
+//! publication), `runner` (the run itself), `cost` (estimates), `progress` (bar and log),
+//! `report` and `figures` (the output), `slurm` (cluster scripts).
+
+pub mod config;
+pub mod cost;
+pub mod figures;
+pub mod grid;
+pub mod progress;
+pub mod report;
+pub mod runner;
+pub mod slurm;
+pub mod stages;
+pub mod store;

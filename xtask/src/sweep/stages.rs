@@ -1,0 +1,550 @@
+//! The pipeline stages, and the only place where the sweep calls the physics crates.
+//!
+//! The runner and the report see the [`Stages`] trait and the plain data types below; the
+//! implementation for the real crates is [`CrateStages`]. Wiring a crate's API in, or following
+//! a change of it, is a change to this file only.
+
+use std::path::Path;
+use std::time::Instant;
+
+use jkr_contact::Material;
+use serde::{Deserialize, Serialize};
+
+use super::config::{CollisionConfig, PebbleConfig};
+use super::grid::PebbleKind;
+
+/// A stage failed.
+#[derive(Debug, thiserror::Error)]
+pub enum StageError {
+    /// The crate that provides this stage has no usable API (yet).
+    #[error(
+        "stage not available: {stage} needs {api} from crate {krate}, which it does not provide"
+    )]
+    NotAvailable {
+        /// Stage name.
+        stage: &'static str,
+        /// The crate.
+        krate: &'static str,
+        /// The function or type that is missing.
+        api: &'static str,
+    },
+    /// The crate returned an error.
+    #[error("{stage}: {message}")]
+    Failed {
+        /// Stage name.
+        stage: &'static str,
+        /// The crate's error, displayed.
+        message: String,
+    },
+}
+
+impl StageError {
+    fn failed(stage: &'static str, e: impl std::fmt::Display) -> Self {
+        Self::Failed {
+            stage,
+            message: e.to_string(),
+        }
+    }
+}
+
+/// What a preparation stage reports about the aggregate it wrote.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PebbleInfo {
+    /// Monomers.
+    pub monomers: usize,
+    /// Contacts.
+    pub contacts: usize,
+    /// Filling factor (box for a periodic cell; 3-D characteristic radius for a pebble).
+    pub filling_factor: Option<f64>,
+    /// 3-D characteristic radius sqrt(5/3) a_g (cm).
+    pub characteristic_radius_cm: Option<f64>,
+    /// Wall time of the stage (s).
+    pub wall_s: f64,
+    /// Monomer-steps the stage integrated (0 for pure geometry).
+    pub monomer_steps: f64,
+}
+
+/// The measurements of one collision (paper Sect. 4), units in names.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CollisionMeasure {
+    /// `stick`, `bounce` or `fragment`.
+    pub outcome: String,
+    /// Contact-surface radius a = sqrt(2) a_g of the contact points (cm).
+    pub a_cm: f64,
+    /// Pebble radius r_p = sqrt(5/3) a_g (cm).
+    pub r_p_cm: f64,
+    /// a / r_p.
+    pub a_over_rp: f64,
+    /// Error of a/r_p from the Monte Carlo law, (a/r_p) 0.29 / sqrt(N_con).
+    pub a_over_rp_err: f64,
+    /// Contact points N_con.
+    pub n_con: u64,
+    /// N_con (r_p / r0)^-2 (paper Fig. 6 axis).
+    pub n_con_norm: f64,
+    /// Monomers in the two pebbles together.
+    pub monomers: usize,
+    /// Steps integrated.
+    pub steps: u64,
+    /// Relative total-momentum error.
+    pub momentum_error: f64,
+    /// Relative energy-ledger error.
+    pub energy_error: f64,
+}
+
+/// Connection count after `step` (paper Fig. 5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConnectionSample {
+    /// Step index.
+    pub step: u64,
+    /// Monomer-monomer connections.
+    pub connections: u64,
+}
+
+/// One collision's full outcome.
+#[derive(Debug, Clone)]
+pub struct CollisionOutput {
+    /// The measurements.
+    pub measure: CollisionMeasure,
+    /// The connection time series.
+    pub connections: Vec<ConnectionSample>,
+    /// Wall time (s).
+    pub wall_s: f64,
+}
+
+/// Which constant a fit determines (paper Appendices A and C).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitKind {
+    /// C of the model, from (v0, a/r_p) (Eq. C1).
+    C,
+    /// C_con of N_con, from (a/r_p, N_con) (Eq. C2).
+    CCon,
+    /// C_2 of model 2 (Appendix A).
+    C2,
+}
+
+impl FitKind {
+    /// All three, in report order.
+    pub const ALL: [FitKind; 3] = [FitKind::C, FitKind::CCon, FitKind::C2];
+    /// Symbol used in the report.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::C => "C",
+            Self::CCon => "C_con",
+            Self::C2 => "C_2",
+        }
+    }
+    /// The paper's best constant and minimum sigma^2.
+    pub fn paper(self) -> (f64, f64) {
+        match self {
+            Self::C => (1.5, 0.62),
+            Self::CCon => (0.72, 1.2),
+            Self::C2 => (7.1, 1.6),
+        }
+    }
+}
+
+/// One simulation point as the fits see it: contact-model's fit-data schema
+/// (docs/contact-model.md: `material, phi_s, n_p, v0_cm_s, a_over_rp, n_con, r_p_cm, r0_cm`)
+/// plus the sweep's own columns, which contact-model ignores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitDatum {
+    /// Material name.
+    pub material: String,
+    /// Initial filling factor.
+    pub phi_s: f64,
+    /// Monomers per pebble.
+    pub n_p: u64,
+    /// Collision velocity (cm/s).
+    pub v0_cm_s: f64,
+    /// Measured a / r_p.
+    pub a_over_rp: f64,
+    /// Measured N_con.
+    pub n_con: f64,
+    /// Measured pebble radius (cm).
+    pub r_p_cm: f64,
+    /// Monomer radius (cm).
+    pub r0_cm: f64,
+    /// Sweep column: N_con (r_p / r0)^-2.
+    pub n_con_norm: f64,
+    /// Sweep column: `fid` or `eight`.
+    pub pebble_kind: String,
+    /// Sweep column: the point id.
+    pub id: String,
+}
+
+/// A fit's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitOutcome {
+    /// Best constant.
+    pub best: f64,
+    /// sigma^2 at the best constant.
+    pub sigma2_min: f64,
+    /// sigma^2 against the constant, for Fig. 8.
+    pub curve: Vec<[f64; 2]>,
+}
+
+/// One point of a model curve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ModelPoint {
+    /// v0 (cm/s).
+    pub v0_cm_s: f64,
+    /// Predicted a / r_p.
+    pub a_over_rp: f64,
+    /// Predicted N_con (r_p/r0)^-2.
+    pub n_con_norm: f64,
+}
+
+/// The pipeline. `Sync` because points run on rayon's pool.
+pub trait Stages: Sync {
+    /// Grows a BCCA of `cell_monomers` with `seed`; writes `out_dir/aggregate.json`.
+    fn bcca(
+        &self,
+        material: &Material,
+        cell_monomers: usize,
+        seed: u64,
+        out_dir: &Path,
+    ) -> Result<PebbleInfo, StageError>;
+
+    /// Compresses the periodic cell `input` to `phi_s` and relaxes it; writes
+    /// `out_dir/aggregate.json` and `out_dir/pressure.csv`.
+    fn compress(
+        &self,
+        input: &Path,
+        phi_s: f64,
+        cfg: &PebbleConfig,
+        out_dir: &Path,
+    ) -> Result<PebbleInfo, StageError>;
+
+    /// Carves a pebble (fiducial or eight-cell) from the compressed cell `input`, relaxes and
+    /// cleans it; writes `out_dir/aggregate.json`.
+    fn carve(
+        &self,
+        input: &Path,
+        kind: PebbleKind,
+        out_dir: &Path,
+    ) -> Result<PebbleInfo, StageError>;
+
+    /// Collides two copies of `pebble` at `v0_cm_s`; may write its own files into `out_dir`.
+    fn collide(
+        &self,
+        pebble: &Path,
+        v0_cm_s: f64,
+        seed: u64,
+        cfg: &CollisionConfig,
+        out_dir: &Path,
+    ) -> Result<CollisionOutput, StageError>;
+
+    /// Fits one constant over `data` within `range`; the C_con fit evaluates phi_e at
+    /// `c_for_phi_e` (the fitted C). `materials` resolves the data's material names.
+    fn fit(
+        &self,
+        kind: FitKind,
+        data: &[FitDatum],
+        materials: &[Material],
+        range: [f64; 2],
+        c_for_phi_e: f64,
+    ) -> Result<FitOutcome, StageError>;
+
+    /// Draws the sigma^2 curve of a fit (Fig. 8) into `path` (SVG).
+    fn plot_sigma2(&self, kind: FitKind, fit: &FitOutcome, path: &Path) -> Result<(), StageError>;
+
+    /// The model (constant `c` for a/r_p, `c_con` for N_con) at each of `v0_cm_s`; points the
+    /// model cannot reach (saturated) are left out.
+    fn model_curve(
+        &self,
+        material: &Material,
+        phi_s: f64,
+        c: f64,
+        c_con: f64,
+        v0_cm_s: &[f64],
+    ) -> Result<Vec<ModelPoint>, StageError>;
+
+    /// The comet 67P summary (comet67p's `summary --json` object) with the paper's 67P
+    /// parameters; also draws the paper's Fig. 7 into `figure` (SVG).
+    fn comet_summary(&self, figure: &Path) -> Result<serde_json::Value, StageError>;
+
+    /// Measured engine speed (monomer-steps per second) on this machine, for cost estimates.
+    fn engine_msps(&self, material: &Material) -> Result<f64, StageError>;
+}
+
+/// The real pipeline: aggregate-gen, collision-sim, contact-model and comet67p.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct CrateStages;
+
+/// The aggregate file every preparation stage writes into its folder.
+pub const AGGREGATE_FILE: &str = "aggregate.json";
+
+fn info_of(agg: &aggregate_gen::Aggregate, wall_s: f64, monomer_steps: f64) -> PebbleInfo {
+    let i = agg.info();
+    PebbleInfo {
+        monomers: i.monomers,
+        contacts: i.contacts,
+        // An open BCCA's "filling factor" from its characteristic radius means little; the
+        // box value of a periodic cell and the carved pebble's value are what the report shows.
+        filling_factor: (agg.box_side_cm.is_some() || agg.bcca_growth.is_none())
+            .then_some(i.filling_factor),
+        characteristic_radius_cm: Some(i.characteristic_radius_cm),
+        wall_s,
+        monomer_steps,
+    }
+}
+
+fn read_aggregate(
+    stage: &'static str,
+    path: &Path,
+) -> Result<aggregate_gen::Aggregate, StageError> {
+    aggregate_gen::Aggregate::read(path).map_err(|e| StageError::failed(stage, e))
+}
+
+fn to_fit_points(
+    data: &[FitDatum],
+    materials: &[Material],
+) -> Result<Vec<contact_model::FitPoint>, StageError> {
+    data.iter()
+        .map(|d| {
+            let material = materials
+                .iter()
+                .find(|m| m.name == d.material)
+                .cloned()
+                .ok_or_else(|| {
+                    StageError::failed(
+                        "fit",
+                        format!("material '{}' is not in the config", d.material),
+                    )
+                })?;
+            Ok(contact_model::FitPoint {
+                material,
+                phi_s: d.phi_s,
+                v0_cm_s: d.v0_cm_s,
+                a_over_rp: d.a_over_rp,
+                n_con_norm: d.n_con_norm,
+            })
+        })
+        .collect()
+}
+
+impl Stages for CrateStages {
+    fn bcca(
+        &self,
+        material: &Material,
+        cell_monomers: usize,
+        seed: u64,
+        out_dir: &Path,
+    ) -> Result<PebbleInfo, StageError> {
+        let t = Instant::now();
+        let agg = aggregate_gen::bcca(cell_monomers, seed, material)
+            .map_err(|e| StageError::failed("bcca", e))?;
+        agg.write(&out_dir.join(AGGREGATE_FILE))
+            .map_err(|e| StageError::failed("bcca", e))?;
+        Ok(info_of(&agg, t.elapsed().as_secs_f64(), 0.0))
+    }
+
+    fn compress(
+        &self,
+        _input: &Path,
+        _phi_s: f64,
+        _cfg: &PebbleConfig,
+        _out_dir: &Path,
+    ) -> Result<PebbleInfo, StageError> {
+        Err(StageError::NotAvailable {
+            stage: "compress",
+            krate: "aggregate-gen",
+            api: "periodic compression",
+        })
+    }
+
+    fn carve(
+        &self,
+        _input: &Path,
+        _kind: PebbleKind,
+        _out_dir: &Path,
+    ) -> Result<PebbleInfo, StageError> {
+        Err(StageError::NotAvailable {
+            stage: "carve",
+            krate: "aggregate-gen",
+            api: "carving / merge-eight",
+        })
+    }
+
+    fn collide(
+        &self,
+        pebble: &Path,
+        v0_cm_s: f64,
+        seed: u64,
+        cfg: &CollisionConfig,
+        out_dir: &Path,
+    ) -> Result<CollisionOutput, StageError> {
+        use collision_sim::{CollisionParams, CollisionRun, OutputOptions};
+        let fail = |e: collision_sim::CollisionError| StageError::failed("collide", e);
+        let agg = read_aggregate("collide", pebble)?;
+        let mut p = CollisionParams::new(v0_cm_s);
+        p.seed = seed;
+        p.k_n = cfg.k_n;
+        p.dt_over_tc = cfg.dt_over_tc;
+        if let Some(g) = cfg.gap_over_r0 {
+            p.gap_over_r0 = g;
+        }
+        p.stop.max_steps = cfg.max_steps;
+        if let Some(x) = cfg.check_every_tc {
+            p.stop.check_every_tc = x;
+        }
+        if let Some(x) = cfg.settle_window_tc {
+            p.stop.settle_window_tc = x;
+        }
+        if let Some(x) = cfg.settle_v_rel_frac {
+            p.stop.settle_v_rel_frac = x;
+        }
+        if let Some(x) = cfg.contact_change_tol {
+            p.stop.contact_change_tol = x as usize;
+        }
+        if let Some(x) = cfg.separation_window_tc {
+            p.stop.separation_window_tc = x;
+        }
+        let out = CollisionRun::new(&agg, p)
+            .map_err(fail)?
+            .with_pebble_files(vec![pebble.display().to_string()])
+            .run(|_| {})
+            .map_err(fail)?;
+        // collision-sim's own files (summary.json, connections.csv, contact points, Fig. 3)
+        // go into the point's folder too; VTK snapshots are left out to keep sweeps small.
+        collision_sim::write_outputs(
+            &out,
+            out_dir,
+            &OutputOptions {
+                force: true,
+                vtk: false,
+                figure: true,
+            },
+        )
+        .map_err(fail)?;
+        let r = &out.result;
+        let m = &r.measurements;
+        let monomers: usize = r.inputs.monomers_per_pebble.iter().sum();
+        Ok(CollisionOutput {
+            measure: CollisionMeasure {
+                outcome: r.outcome.to_string(),
+                a_cm: m.a_cm,
+                r_p_cm: m.r_p_cm,
+                a_over_rp: m.a_over_rp,
+                a_over_rp_err: m.a_over_rp_err.unwrap_or(0.0),
+                n_con: m.n_con as u64,
+                n_con_norm: m.n_con_norm,
+                monomers,
+                steps: r.steps,
+                momentum_error: r.momentum_error,
+                energy_error: r.energy_error,
+            },
+            connections: out
+                .connections
+                .iter()
+                .map(|c| ConnectionSample {
+                    step: c.step,
+                    connections: c.n_connections as u64,
+                })
+                .collect(),
+            wall_s: r.wall_s,
+        })
+    }
+
+    fn fit(
+        &self,
+        kind: FitKind,
+        data: &[FitDatum],
+        materials: &[Material],
+        range: [f64; 2],
+        c_for_phi_e: f64,
+    ) -> Result<FitOutcome, StageError> {
+        use contact_model::{FitOptions, FitTarget};
+        let points = to_fit_points(data, materials)?;
+        let target = match kind {
+            FitKind::C => FitTarget::C,
+            FitKind::CCon => FitTarget::CCon,
+            FitKind::C2 => FitTarget::C2,
+        };
+        let mut opts = FitOptions::default_for(target);
+        opts.c_min = range[0];
+        opts.c_max = range[1];
+        opts.c_for_phi_e = c_for_phi_e;
+        let r = match kind {
+            FitKind::C => contact_model::fit_c(&points, &opts),
+            FitKind::CCon => contact_model::fit_c_con(&points, &opts),
+            FitKind::C2 => contact_model::fit_c2(&points, &opts),
+        }
+        .map_err(|e| StageError::failed("fit", e))?;
+        Ok(FitOutcome {
+            best: r.best,
+            sigma2_min: r.sigma2_min,
+            curve: r.curve,
+        })
+    }
+
+    fn plot_sigma2(&self, kind: FitKind, fit: &FitOutcome, path: &Path) -> Result<(), StageError> {
+        use contact_model::{FitResult, FitTarget};
+        let what = match kind {
+            FitKind::C => FitTarget::C,
+            FitKind::CCon => FitTarget::CCon,
+            FitKind::C2 => FitTarget::C2,
+        };
+        let r = FitResult {
+            what,
+            best: fit.best,
+            sigma2_min: fit.sigma2_min,
+            curve: fit.curve.clone(),
+            n_points: 0,
+            n_skipped: 0,
+            iterations: 0,
+            closed_form_best: None,
+            c_min_feasible: None,
+        };
+        contact_model::plot::plot_sigma2_curve(&r, path).map_err(|e| StageError::failed("plot", e))
+    }
+
+    fn model_curve(
+        &self,
+        material: &Material,
+        phi_s: f64,
+        c: f64,
+        c_con: f64,
+        v0_cm_s: &[f64],
+    ) -> Result<Vec<ModelPoint>, StageError> {
+        let fail = |e: contact_model::ModelError| StageError::failed("model curve", e);
+        let model = contact_model::ContactModel::new(material, phi_s)
+            .and_then(|m| m.with_c(c))
+            .and_then(|m| m.with_c_con(c_con))
+            .map_err(fail)?;
+        let mut out = Vec::new();
+        for &v0 in v0_cm_s {
+            let s = model.contact(v0).map_err(fail)?;
+            if !s.saturated {
+                out.push(ModelPoint {
+                    v0_cm_s: v0,
+                    a_over_rp: s.a_over_rp,
+                    n_con_norm: s.n_con_norm,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    fn comet_summary(&self, figure: &Path) -> Result<serde_json::Value, StageError> {
+        let params = comet67p::CometParams::default();
+        let s = comet67p::summarise(&params).map_err(|e| StageError::failed("comet67p", e))?;
+        comet67p::write_figure(&params, figure).map_err(|e| StageError::failed("comet67p", e))?;
+        serde_json::to_value(&s).map_err(|e| StageError::failed("comet67p", e))
+    }
+
+    fn engine_msps(&self, material: &Material) -> Result<f64, StageError> {
+        use collision_sim::{CollisionParams, CollisionRun};
+        // Two 1024-monomer BCCAs for a few hundred steps: long enough to time the step loop,
+        // short enough (seconds) to run before every large sweep.
+        let agg = aggregate_gen::bcca(1024, 1, material)
+            .map_err(|e| StageError::failed("engine speed", e))?;
+        let mut p = CollisionParams::new(200.0);
+        p.stop.max_steps = 400;
+        let out = CollisionRun::new(&agg, p)
+            .and_then(|r| r.run(|_| {}))
+            .map_err(|e| StageError::failed("engine speed", e))?;
+        Ok(out.result.monomer_steps_per_s)
+    }
+}

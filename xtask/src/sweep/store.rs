@@ -1,0 +1,322 @@
+//! The results folder: its layout, the manifest that ties it to one config, and atomic
+//! publication of every result.
+//!
+//! ```text
+//! OUT/
+//!   manifest.json              config hash, code version (refuses a mismatched config)
+//!   sweep.toml                 the config that made it
+//!   sweep.log                  every log line of every run (appended)
+//!   pebbles/<pebble-id>/       aggregate.json, info.json (+ pressure.csv)
+//!   points/<point-id>/         result.json, connections.csv, collision-sim's own files
+//!   runs/<shard>-<unix>.json   wall time and monomer-steps of each invocation
+//!   results/                   points.csv, points.json, fit-data.csv, fits.json
+//!   report/                    index.md and the figures
+//! ```
+//!
+//! A unit of work (a pebble or a point) is computed into `<id>.tmp-<tag>` and renamed into place
+//! when complete. A folder without the `.tmp-` suffix is therefore always complete, a killed run
+//! leaves only temp folders (removed on the next run of the same shard), and two shards writing
+//! the same pebble on shared storage cannot tear it: the second rename fails and is ignored.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+/// Errors of the results folder.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// Filesystem error with the path.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// A JSON file that does not parse.
+    #[error("{path}: malformed JSON: {source}")]
+    Json {
+        /// The path.
+        path: PathBuf,
+        /// The error.
+        source: serde_json::Error,
+    },
+    /// The folder was made by a different config.
+    #[error(
+        "results folder {dir} was made by a different configuration (config hash {found}, this \
+         config {expected}); its points cannot be mixed with this config's. Use another --out, or \
+         --force to move it aside to {dir}.stale-N and start fresh"
+    )]
+    ConfigMismatch {
+        /// The folder.
+        dir: PathBuf,
+        /// Hash in the manifest.
+        found: String,
+        /// Hash of this config.
+        expected: String,
+    },
+    /// `--merge` on a folder that was never a sweep.
+    #[error("{0} is not a sweep results folder (no manifest.json)")]
+    NotASweep(PathBuf),
+}
+
+/// Attaches the path to an I/O error.
+pub fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, StoreError> {
+    r.map_err(|source| StoreError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Writes `bytes` to `path` atomically: a temp file in the same folder, fsync, rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    io(dir, fs::create_dir_all(dir))?;
+    let mut tmp = io(dir, tempfile::NamedTempFile::new_in(dir))?;
+    io(path, tmp.write_all(bytes))?;
+    io(path, tmp.as_file().sync_all())?;
+    tmp.persist(path).map_err(|e| StoreError::Io {
+        path: path.to_path_buf(),
+        source: e.error,
+    })?;
+    Ok(())
+}
+
+/// Pretty JSON, atomically.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), StoreError> {
+    let text = serde_json::to_string_pretty(value).map_err(|source| StoreError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    write_atomic(path, text.as_bytes())
+}
+
+/// Reads JSON.
+pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, StoreError> {
+    let text = io(path, fs::read_to_string(path))?;
+    serde_json::from_str(&text).map_err(|source| StoreError::Json {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// What `manifest.json` holds.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Schema version of the folder layout.
+    pub layout_version: u32,
+    /// [`super::config::SweepConfig::numbers_hash`].
+    pub config_hash: String,
+    /// Config name.
+    pub config_name: String,
+    /// xtask version that created it.
+    pub created_by: String,
+}
+
+/// Layout version written by this code.
+pub const LAYOUT_VERSION: u32 = 1;
+
+/// A results folder.
+#[derive(Debug, Clone)]
+pub struct Store {
+    /// Its root.
+    pub root: PathBuf,
+}
+
+impl Store {
+    /// Opens (creating if needed) a folder for a config with hash `hash`. With `force`, a folder
+    /// made by another config is renamed aside (never deleted) and a fresh one started.
+    pub fn open(root: &Path, hash: &str, name: &str, force: bool) -> Result<Self, StoreError> {
+        let store = Self {
+            root: root.to_path_buf(),
+        };
+        let mpath = store.manifest_path();
+        if mpath.is_file() {
+            let m: Manifest = read_json(&mpath)?;
+            if m.config_hash != hash {
+                if !force {
+                    return Err(StoreError::ConfigMismatch {
+                        dir: root.to_path_buf(),
+                        found: m.config_hash,
+                        expected: hash.to_string(),
+                    });
+                }
+                let aside = (1..)
+                    .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
+                    .find(|p| !p.exists())
+                    .unwrap_or_else(|| root.with_extension("stale"));
+                io(root, fs::rename(root, &aside))?;
+            }
+        } else if root.is_dir() && io(root, fs::read_dir(root))?.next().is_some() && !force {
+            // A non-empty folder that is not a sweep: do not scatter results into it.
+            return Err(StoreError::NotASweep(root.to_path_buf()));
+        }
+        for sub in ["pebbles", "points", "runs"] {
+            let p = root.join(sub);
+            io(&p, fs::create_dir_all(&p))?;
+        }
+        if !mpath.is_file() {
+            write_json(
+                &mpath,
+                &Manifest {
+                    layout_version: LAYOUT_VERSION,
+                    config_hash: hash.to_string(),
+                    config_name: name.to_string(),
+                    created_by: format!("xtask {}", env!("CARGO_PKG_VERSION")),
+                },
+            )?;
+        }
+        Ok(store)
+    }
+
+    /// Opens an existing folder for `--merge`, returning its manifest.
+    pub fn open_existing(root: &Path) -> Result<(Self, Manifest), StoreError> {
+        let store = Self {
+            root: root.to_path_buf(),
+        };
+        let mpath = store.manifest_path();
+        if !mpath.is_file() {
+            return Err(StoreError::NotASweep(root.to_path_buf()));
+        }
+        let m = read_json(&mpath)?;
+        Ok((store, m))
+    }
+
+    /// `manifest.json`.
+    pub fn manifest_path(&self) -> PathBuf {
+        self.root.join("manifest.json")
+    }
+    /// `sweep.log`.
+    pub fn log_path(&self) -> PathBuf {
+        self.root.join("sweep.log")
+    }
+    /// `sweep.toml`.
+    pub fn config_path(&self) -> PathBuf {
+        self.root.join("sweep.toml")
+    }
+    /// The finished folder of a pebble.
+    pub fn pebble_dir(&self, id: &str) -> PathBuf {
+        self.root.join("pebbles").join(id)
+    }
+    /// The finished folder of a point.
+    pub fn point_dir(&self, id: &str) -> PathBuf {
+        self.root.join("points").join(id)
+    }
+    /// `results/`.
+    pub fn results_dir(&self) -> PathBuf {
+        self.root.join("results")
+    }
+    /// `report/`.
+    pub fn report_dir(&self) -> PathBuf {
+        self.root.join("report")
+    }
+    /// `runs/`.
+    pub fn runs_dir(&self) -> PathBuf {
+        self.root.join("runs")
+    }
+
+    /// Removes temp folders left by a killed run of the same shard (`tag`). Other shards' temp
+    /// folders are left alone: on shared storage they may be in flight right now.
+    pub fn clean_stale(&self, tag: &str) -> Result<usize, StoreError> {
+        let suffix = format!(".tmp-{tag}");
+        let mut n = 0;
+        for sub in ["pebbles", "points"] {
+            let dir = self.root.join(sub);
+            for entry in io(&dir, fs::read_dir(&dir))? {
+                let path = io(&dir, entry)?.path();
+                let name = path.file_name().and_then(|s| s.to_str()).unwrap_or("");
+                if name.ends_with(&suffix) {
+                    io(&path, fs::remove_dir_all(&path))?;
+                    n += 1;
+                }
+            }
+        }
+        Ok(n)
+    }
+}
+
+/// A unit of work being computed in a temp folder next to its final place.
+#[derive(Debug)]
+pub struct Staging {
+    /// Temp folder to write into.
+    pub tmp: PathBuf,
+    /// Final folder.
+    pub dest: PathBuf,
+}
+
+impl Staging {
+    /// A fresh temp folder for `dest`, tagged with the shard so a rerun of the shard can clean it.
+    pub fn begin(dest: &Path, tag: &str) -> Result<Self, StoreError> {
+        let name = dest.file_name().and_then(|s| s.to_str()).unwrap_or("unit");
+        let tmp = dest.with_file_name(format!("{name}.tmp-{tag}"));
+        if tmp.exists() {
+            io(&tmp, fs::remove_dir_all(&tmp))?;
+        }
+        io(&tmp, fs::create_dir_all(&tmp))?;
+        Ok(Self {
+            tmp,
+            dest: dest.to_path_buf(),
+        })
+    }
+
+    /// Publishes the folder. If another process published the same unit first (shards on
+    /// shared storage), keeps theirs: identical inputs and seeds give the same numbers.
+    pub fn commit(self) -> Result<(), StoreError> {
+        match fs::rename(&self.tmp, &self.dest) {
+            Ok(()) => Ok(()),
+            Err(_) if self.dest.is_dir() => {
+                io(&self.tmp, fs::remove_dir_all(&self.tmp))?;
+                Ok(())
+            }
+            Err(source) => Err(StoreError::Io {
+                path: self.dest,
+                source,
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mismatched_config_is_refused_then_forced_aside() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path().join("out");
+        Store::open(&root, "aaaa", "x", false).unwrap();
+        let e = Store::open(&root, "bbbb", "x", false).unwrap_err();
+        assert!(e.to_string().contains("different configuration"), "{e}");
+        Store::open(&root, "bbbb", "x", true).unwrap();
+        assert!(dir
+            .path()
+            .join("out.stale-1")
+            .join("manifest.json")
+            .is_file());
+        let m: Manifest = read_json(&root.join("manifest.json")).unwrap();
+        assert_eq!(m.config_hash, "bbbb");
+    }
+
+    #[test]
+    fn staging_publishes_whole_folders() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path(), "h", "x", false).unwrap();
+        let dest = store.point_dir("p1");
+        let s = Staging::begin(&dest, "all").unwrap();
+        fs::write(s.tmp.join("result.json"), "{}").unwrap();
+        assert!(!dest.exists());
+        s.commit().unwrap();
+        assert!(dest.join("result.json").is_file());
+        // A second publication of the same unit keeps the first.
+        let s = Staging::begin(&dest, "all").unwrap();
+        s.commit().unwrap();
+        assert!(dest.join("result.json").is_file());
+        // Stale temp folders of this shard are cleaned, others' kept.
+        fs::create_dir_all(store.point_dir("p2.tmp-all")).unwrap();
+        fs::create_dir_all(store.point_dir("p3.tmp-1of2")).unwrap();
+        assert_eq!(store.clean_stale("all").unwrap(), 1);
+        assert!(store.point_dir("p3.tmp-1of2").is_dir());
+    }
+}
