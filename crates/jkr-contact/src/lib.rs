@@ -2,16 +2,39 @@
 //!
 //! Monomer contact physics for dust aggregates: the JKR normal interaction with sliding,
 //! rolling and twisting springs on contact pointers (Dominik & Tielens 1997; Wada et al. 2007),
-//! and the material constants they need. CGS units throughout.
+//! the material constants they need, and a deterministic parallel particle engine with an
+//! energy ledger. CGS units throughout.
 //!
 //! ```
+//! use glam::DVec3;
+//! use jkr_contact::engine::{Boundary, Engine, EngineConfig};
 //! use jkr_contact::Material;
-//! let ice = Material::ice().constants().unwrap();
+//!
+//! let ice = Material::ice();
+//! let c = ice.constants().unwrap();
 //! // The undamped head-on sticking speed of two ice monomers is about 5.95 m/s.
-//! assert!((ice.v_stick_cm_s - 595.0).abs() < 2.0);
+//! assert!((c.v_stick_cm_s - 595.0).abs() < 2.0);
+//!
+//! // Two monomers touching at their equilibrium compression, at rest: a bonded pair.
+//! let d = 2.0 * c.r0_cm - c.delta_0_cm;
+//! let positions = vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)];
+//! let config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+//! let mut engine =
+//!     Engine::new(&ice, positions, vec![DVec3::ZERO; 2], vec![DVec3::ZERO; 2], vec![], config)
+//!         .unwrap();
+//! let start = engine.ledger();
+//! engine.run(1000);
+//! assert_eq!(engine.contact_count(), 1);
+//! assert!(engine.ledger().relative_error_since(&start) < 1e-12);
 //! ```
 
+pub mod engine;
 pub mod jkr;
+mod ledger;
 mod material;
+pub mod pair;
+pub mod two_body;
 
+pub use engine::{Boundary, ContactRecord, Engine, EngineConfig, EngineError};
+pub use ledger::EnergyLedger;
 pub use material::{Material, MaterialConstants, MaterialError};

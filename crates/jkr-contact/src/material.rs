@@ -246,7 +246,8 @@ impl MaterialConstants {
         // force, the potential *rises* from equilibrium to the break point, so the work to
         // separate is U_n(6^(-2/3)) - U_n(1); physics.md writes the same magnitude with the
         // opposite sign convention (U = -primitive).
-        let e_break = (jkr::potential_norm(jkr::X_BREAK) - jkr::potential_norm(1.0)) * f_c * delta_c;
+        let e_break =
+            (jkr::potential_norm(jkr::X_BREAK) - jkr::potential_norm(1.0)) * f_c * delta_c;
         let e_cycle =
             (jkr::potential_norm(jkr::X_BREAK) - jkr::potential_norm(jkr::X_MAKE)) * f_c * delta_c;
         Self {
@@ -342,7 +343,10 @@ mod tests {
         let mut m = Material::ice();
         m.poisson_ratio = 0.5;
         let e = m.constants().unwrap_err().to_string();
-        assert!(e.contains("poisson_ratio") && e.contains("(-1, 0.5)"), "{e}");
+        assert!(
+            e.contains("poisson_ratio") && e.contains("(-1, 0.5)"),
+            "{e}"
+        );
         let mut m = Material::ice();
         m.r0_cm = f64::NAN;
         assert!(m.constants().unwrap_err().to_string().contains("r0_cm"));

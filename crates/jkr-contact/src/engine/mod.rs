@@ -1,0 +1,1182 @@
+//! The particle engine: identical monomers interacting through [`crate::pair`], integrated
+//! with velocity Verlet for translation and rotation, in open space or a periodic cubic box
+//! whose side may change with time (moving-image method, physics.md §3.1 option A).
+//!
+//! Determinism: per-contact forces are computed in parallel into per-contact slots, then
+//! summed per monomer in a fixed order (a particle -> contacts CSR list built with the pair
+//! list); all scalar reductions use fixed chunks summed in order. Results are therefore
+//! bit-identical for any number of rayon threads.
+//!
+//! Step loop without allocation: every buffer is reused; the pair list is rebuilt only when
+//! some monomer moved more than half the skin since the last build.
+
+mod config;
+mod neighbors;
+
+use glam::{DQuat, DVec3};
+use rayon::prelude::*;
+
+pub use config::{
+    Boundary, ContactRecord, EngineConfig, EngineError, DEFAULT_DT_OVER_TC, MAX_DT_OVER_TC,
+    MAX_INITIAL_OVERLAP_OVER_DELTA0,
+};
+use neighbors::{NeighborSearch, PairKey};
+
+use crate::pair::{self, ContactState};
+use crate::{EnergyLedger, Material, MaterialConstants};
+
+/// Systems smaller than this run their loops serially (rayon dispatch costs microseconds).
+/// Serial and parallel paths give bit-identical results.
+const PAR_MIN_ITEMS: usize = 2048;
+/// Minimum items per rayon task.
+const PAR_MIN_LEN: usize = 512;
+/// Fixed chunk of the deterministic sums.
+const SUM_CHUNK: usize = 2048;
+/// Skin of the pair list in units of r0 (at least 4 delta_c, see `Engine::new`).
+const SKIN_OVER_R0: f64 = 0.1;
+
+/// Channels of the per-pair dissipation accumulators.
+const D_ROLL: usize = 0;
+const D_SLIDE: usize = 1;
+const D_TWIST: usize = 2;
+const D_BREAK: usize = 3;
+
+/// One candidate pair of the pair list (closer than 2 r0 + skin at the last rebuild),
+/// with its contact state if the two monomers are in contact.
+#[derive(Debug, Clone, Copy)]
+struct Pair {
+    i: u32,
+    j: u32,
+    shift: [i32; 3],
+    contact: Option<ContactState>,
+    /// Energy dissipated by this pair (rolling, sliding, twisting, breaking) since it entered
+    /// the pair list; folded into the engine totals when it leaves.
+    dissipated_erg: [f64; 4],
+}
+
+impl Pair {
+    fn key(&self) -> PairKey {
+        (self.i, self.j, self.shift)
+    }
+}
+
+/// Forces of one pair at the last evaluation.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairLoad {
+    /// Conservative force on i (JKR normal + sliding); j gets its negative.
+    force_i: DVec3,
+    /// Damping force on i; j gets its negative.
+    damping_i: DVec3,
+    torque_i: DVec3,
+    torque_j: DVec3,
+    /// force_i . shift (for the boundary work of a moving box).
+    boundary: f64,
+    /// True when this step made or broke the contact (impulses below are set).
+    event: bool,
+    /// Make/break timing correction: extra impulse on i (j gets its negative) and angular
+    /// impulses, applied in the second half kick (see `update_pair`).
+    impulse_i: DVec3,
+    ang_impulse_i: DVec3,
+    ang_impulse_j: DVec3,
+}
+
+/// Per-monomer sums of the pair loads.
+#[derive(Debug, Clone, Copy, Default)]
+struct Load {
+    force: DVec3,
+    damping: DVec3,
+    torque: DVec3,
+    impulse: DVec3,
+    ang_impulse: DVec3,
+}
+
+/// Per-monomer scratch of one step.
+#[derive(Debug, Clone, Copy)]
+struct Scratch {
+    /// Rotation of the monomer over the step.
+    rot: DQuat,
+    /// Displacement since the last pair-list rebuild.
+    disp: DVec3,
+    /// Wrap of this step: x_new = x_old + wrap L.
+    wrap: [i8; 3],
+    /// Work done against damping during this step's kicks (erg).
+    damping_work: f64,
+    /// Kinetic energy change from the velocity shift of a wrap (erg).
+    wrap_ke: f64,
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Self {
+            rot: DQuat::IDENTITY,
+            disp: DVec3::ZERO,
+            wrap: [0; 3],
+            damping_work: 0.0,
+            wrap_ke: 0.0,
+        }
+    }
+}
+
+/// Read-only data of the pair pass.
+struct PairCtx<'a> {
+    c: &'a MaterialConstants,
+    pos: &'a [DVec3],
+    vel: &'a [DVec3],
+    omega: &'a [DVec3],
+    scratch: &'a [Scratch],
+    side_cm: f64,
+    rate_cm_s: f64,
+    dt_s: f64,
+    damping_g_s: f64,
+    max_overlap_cm: f64,
+}
+
+/// The particle engine. See the crate documentation for an example.
+#[derive(Debug)]
+pub struct Engine {
+    material: Material,
+    c: MaterialConstants,
+    config: EngineConfig,
+    damping_g_s: f64,
+    periodic: bool,
+    side_cm: f64,
+    rate_cm_s: f64,
+    side_at_rebuild_cm: f64,
+    skin_cm: f64,
+    cutoff_cm: f64,
+    min_side_cm: f64,
+    pos: Vec<DVec3>,
+    vel: Vec<DVec3>,
+    omega: Vec<DVec3>,
+    load: Vec<Load>,
+    scratch: Vec<Scratch>,
+    pairs: Vec<Pair>,
+    pairs_spare: Vec<Pair>,
+    pair_keys: Vec<PairKey>,
+    pair_load: Vec<PairLoad>,
+    csr_start: Vec<u32>,
+    csr: Vec<u32>,
+    search: NeighborSearch,
+    chunk_sums: Vec<f64>,
+    /// Dissipation folded from pairs that left the pair list (rolling, sliding, twisting, breaking).
+    folded_erg: [f64; 4],
+    damping_erg: f64,
+    boundary_work_erg: f64,
+    boundary_sum: f64,
+    time_s: f64,
+    steps: u64,
+    rebuilds: u64,
+}
+
+impl Engine {
+    /// Builds an engine for identical monomers of `material`.
+    ///
+    /// `contacts` carries existing contacts with their history; pairs that touch
+    /// (delta >= 0) but are not listed become fresh contacts. Periodic positions outside
+    /// [0, L) are wrapped (with the contacts' shifts adjusted).
+    pub fn new(
+        material: &Material,
+        positions: Vec<DVec3>,
+        velocities: Vec<DVec3>,
+        angular_velocities: Vec<DVec3>,
+        contacts: Vec<ContactRecord>,
+        config: EngineConfig,
+    ) -> Result<Self, EngineError> {
+        let c = material.constants()?;
+        let max_dt = MAX_DT_OVER_TC * c.t_c_s;
+        if !(config.dt_s > 0.0 && config.dt_s <= max_dt) {
+            return Err(EngineError::TimeStep {
+                dt_s: config.dt_s,
+                max_s: max_dt,
+            });
+        }
+        check_k_n(config.k_n)?;
+        let n = positions.len();
+        for (what, v) in [
+            ("velocities", &velocities),
+            ("angular_velocities", &angular_velocities),
+        ] {
+            if v.len() != n {
+                return Err(EngineError::LengthMismatch {
+                    what,
+                    len: v.len(),
+                    expected: n,
+                });
+            }
+        }
+        for (what, v) in [
+            ("positions", &positions),
+            ("velocities", &velocities),
+            ("angular_velocities", &angular_velocities),
+        ] {
+            if let Some(index) = v.iter().position(|p| !p.is_finite()) {
+                return Err(EngineError::NonFinite { what, index });
+            }
+        }
+        let skin_cm = (SKIN_OVER_R0 * c.r0_cm).max(4.0 * c.delta_c_cm);
+        let cutoff_cm = 2.0 * c.r0_cm + skin_cm;
+        let min_side_cm = 2.0 * cutoff_cm;
+        let (periodic, side_cm) = match config.boundary {
+            Boundary::Open => (false, 0.0),
+            Boundary::Periodic { side_cm } => {
+                if !(side_cm.is_finite() && side_cm >= min_side_cm) {
+                    return Err(EngineError::BoxSide {
+                        side_cm,
+                        min_cm: min_side_cm,
+                    });
+                }
+                (true, side_cm)
+            }
+        };
+        let mut engine = Self {
+            material: material.clone(),
+            damping_g_s: pair::damping_coefficient_g_s(&c, config.k_n),
+            c,
+            config,
+            periodic,
+            side_cm,
+            rate_cm_s: 0.0,
+            side_at_rebuild_cm: side_cm,
+            skin_cm,
+            cutoff_cm,
+            min_side_cm,
+            pos: positions,
+            vel: velocities,
+            omega: angular_velocities,
+            load: vec![Load::default(); n],
+            scratch: vec![Scratch::default(); n],
+            pairs: Vec::new(),
+            pairs_spare: Vec::new(),
+            pair_keys: Vec::new(),
+            pair_load: Vec::new(),
+            csr_start: Vec::new(),
+            csr: Vec::new(),
+            search: NeighborSearch::default(),
+            chunk_sums: Vec::new(),
+            folded_erg: [0.0; 4],
+            damping_erg: 0.0,
+            boundary_work_erg: 0.0,
+            boundary_sum: 0.0,
+            time_s: 0.0,
+            steps: 0,
+            rebuilds: 0,
+        };
+        let mut records = engine.normalised_records(contacts)?;
+        if periodic {
+            // Wrap into [0, L) and re-express the records' shifts (x_new = x + w L).
+            for k in 0..n {
+                let mut w = [0i32; 3];
+                for a in 0..3 {
+                    let f = (engine.pos[k][a] / side_cm).floor();
+                    if f != 0.0 {
+                        engine.pos[k][a] -= f * side_cm;
+                        // Rounding can land exactly on L.
+                        if engine.pos[k][a] >= side_cm {
+                            engine.pos[k][a] -= side_cm;
+                        }
+                        if engine.pos[k][a] < 0.0 {
+                            engine.pos[k][a] = 0.0;
+                        }
+                        w[a] = -(f as i32);
+                    }
+                }
+                engine.scratch[k].wrap = [w[0] as i8, w[1] as i8, w[2] as i8];
+            }
+            for r in &mut records {
+                let (wi, wj) = (engine.scratch[r.i].wrap, engine.scratch[r.j].wrap);
+                for a in 0..3 {
+                    r.shift[a] += wi[a] as i32 - wj[a] as i32;
+                }
+            }
+        }
+        engine.rebuild_pair_list();
+        engine.insert_contacts(&records)?;
+        engine.create_touching_contacts()?;
+        engine.evaluate_initial_loads();
+        Ok(engine)
+    }
+
+    /// Validates the records and orders them as i < j, sorted by (i, j, shift).
+    fn normalised_records(
+        &self,
+        contacts: Vec<ContactRecord>,
+    ) -> Result<Vec<ContactRecord>, EngineError> {
+        let n = self.pos.len();
+        let mut out = Vec::with_capacity(contacts.len());
+        for r in contacts {
+            if r.i >= n || r.j >= n || r.i == r.j {
+                return Err(EngineError::ContactIndex { i: r.i, j: r.j, n });
+            }
+            let unit = |v: DVec3| v.is_finite() && (v.length() - 1.0).abs() <= 1e-6;
+            if !(unit(r.n_i) && unit(r.n_j) && r.twist_rad.is_finite()) {
+                return Err(EngineError::ContactPointer { i: r.i, j: r.j });
+            }
+            let r = if r.i < r.j {
+                r
+            } else {
+                // Swapping the ends: e -> -e and omega_i - omega_j flips, so phi_t is unchanged.
+                ContactRecord {
+                    i: r.j,
+                    j: r.i,
+                    shift: [-r.shift[0], -r.shift[1], -r.shift[2]],
+                    n_i: r.n_j,
+                    n_j: r.n_i,
+                    twist_rad: r.twist_rad,
+                }
+            };
+            if !self.periodic && r.shift != [0; 3] {
+                return Err(EngineError::ContactIndex { i: r.i, j: r.j, n });
+            }
+            out.push(r);
+        }
+        out.sort_unstable_by_key(|r| (r.i, r.j, r.shift));
+        for w in out.windows(2) {
+            if (w[0].i, w[0].j, w[0].shift) == (w[1].i, w[1].j, w[1].shift) {
+                return Err(EngineError::DuplicateContact {
+                    i: w[0].i,
+                    j: w[0].j,
+                    shift: w[0].shift,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    fn shift_vec(&self, s: [i32; 3]) -> DVec3 {
+        DVec3::new(s[0] as f64, s[1] as f64, s[2] as f64) * self.side_cm
+    }
+
+    fn separation(&self, i: usize, j: usize, shift: [i32; 3]) -> DVec3 {
+        self.pos[j] + self.shift_vec(shift) - self.pos[i]
+    }
+
+    fn insert_contacts(&mut self, records: &[ContactRecord]) -> Result<(), EngineError> {
+        for r in records {
+            let delta = 2.0 * self.c.r0_cm - self.separation(r.i, r.j, r.shift).length();
+            if !(delta >= -self.c.delta_c_cm) {
+                return Err(EngineError::ContactTooFar {
+                    i: r.i,
+                    j: r.j,
+                    delta_cm: delta,
+                    min_cm: -self.c.delta_c_cm,
+                });
+            }
+            self.check_overlap(r.i, r.j, delta)?;
+            let key = (r.i as u32, r.j as u32, r.shift);
+            let k = self
+                .pairs
+                .binary_search_by_key(&key, Pair::key)
+                .map_err(|_| EngineError::ContactTooFar {
+                    i: r.i,
+                    j: r.j,
+                    delta_cm: delta,
+                    min_cm: -self.c.delta_c_cm,
+                })?;
+            self.pairs[k].contact = Some(ContactState {
+                n_i: r.n_i,
+                n_j: r.n_j,
+                twist_rad: r.twist_rad,
+            });
+        }
+        Ok(())
+    }
+
+    fn check_overlap(&self, i: usize, j: usize, delta_cm: f64) -> Result<(), EngineError> {
+        let max_cm = MAX_INITIAL_OVERLAP_OVER_DELTA0 * self.c.delta_0_cm;
+        if delta_cm > max_cm {
+            return Err(EngineError::Overlap {
+                i,
+                j,
+                delta_cm,
+                max_cm,
+            });
+        }
+        Ok(())
+    }
+
+    fn create_touching_contacts(&mut self) -> Result<(), EngineError> {
+        for k in 0..self.pairs.len() {
+            let p = self.pairs[k];
+            let r = self.separation(p.i as usize, p.j as usize, p.shift);
+            let d = r.length();
+            let delta = 2.0 * self.c.r0_cm - d;
+            self.check_overlap(p.i as usize, p.j as usize, delta)?;
+            if p.contact.is_none() && delta >= 0.0 {
+                self.pairs[k].contact = Some(ContactState::fresh(r / d));
+            }
+        }
+        Ok(())
+    }
+
+    /// Forces of the initial state: a pure function of positions, velocities and contact
+    /// states (no pointer update), so that an engine rebuilt from exported records resumes
+    /// bit-identically (with k_n = 0; with damping the first force uses v instead of v(t-dt/2)).
+    fn evaluate_initial_loads(&mut self) {
+        let ctx = PairCtx {
+            c: &self.c,
+            pos: &self.pos,
+            vel: &self.vel,
+            omega: &self.omega,
+            scratch: &self.scratch,
+            side_cm: self.side_cm,
+            rate_cm_s: self.rate_cm_s,
+            dt_s: self.config.dt_s,
+            damping_g_s: self.damping_g_s,
+            max_overlap_cm: f64::INFINITY,
+        };
+        for (p, out) in self.pairs.iter().zip(self.pair_load.iter_mut()) {
+            *out = match p.contact {
+                Some(st) => {
+                    let r = ctx.pos[p.j as usize] + shift_of(p.shift, ctx.side_cm)
+                        - ctx.pos[p.i as usize];
+                    let d = r.length();
+                    evaluate(&ctx, p, &st, r / d, d)
+                }
+                None => PairLoad::default(),
+            };
+        }
+        self.accumulate_loads();
+        self.boundary_sum = self.sum_boundary();
+    }
+
+    // ------------------------------------------------------------------ pair list
+
+    /// Rebuilds the candidate pair list (pairs closer than 2 r0 + skin), keeping the state of
+    /// existing pairs and every active contact, and the particle -> pair CSR list.
+    fn rebuild_pair_list(&mut self) {
+        let side = self.periodic.then_some(self.side_cm);
+        self.search
+            .find_pairs(&self.pos, side, self.cutoff_cm, &mut self.pair_keys);
+        self.pairs.sort_unstable_by_key(Pair::key);
+        self.pairs_spare.clear();
+        let (mut a, mut b) = (0usize, 0usize);
+        let (old, new) = (&self.pairs, &self.pair_keys);
+        while a < old.len() || b < new.len() {
+            let take_old = match (old.get(a), new.get(b)) {
+                (Some(o), Some(k)) => o.key().cmp(k),
+                (Some(_), None) => std::cmp::Ordering::Less,
+                (None, Some(_)) => std::cmp::Ordering::Greater,
+                (None, None) => unreachable!(),
+            };
+            match take_old {
+                std::cmp::Ordering::Equal => {
+                    self.pairs_spare.push(old[a]);
+                    a += 1;
+                    b += 1;
+                }
+                std::cmp::Ordering::Less => {
+                    // A pair that left the cutoff: keep it if still in contact (cannot happen
+                    // while skin > delta_c, kept for robustness), else fold its tallies.
+                    let o = old[a];
+                    if o.contact.is_some() {
+                        self.pairs_spare.push(o);
+                    } else {
+                        for (f, d) in self.folded_erg.iter_mut().zip(o.dissipated_erg) {
+                            *f += d;
+                        }
+                    }
+                    a += 1;
+                }
+                std::cmp::Ordering::Greater => {
+                    let (i, j, shift) = new[b];
+                    self.pairs_spare.push(Pair {
+                        i,
+                        j,
+                        shift,
+                        contact: None,
+                        dissipated_erg: [0.0; 4],
+                    });
+                    b += 1;
+                }
+            }
+        }
+        std::mem::swap(&mut self.pairs, &mut self.pairs_spare);
+        self.pair_load.resize(self.pairs.len(), PairLoad::default());
+        // CSR particle -> pairs, entries (pair << 1) | is_j, in pair order.
+        let n = self.pos.len();
+        self.csr_start.clear();
+        self.csr_start.resize(n + 1, 0);
+        for p in &self.pairs {
+            self.csr_start[p.i as usize + 1] += 1;
+            self.csr_start[p.j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.csr_start[k + 1] += self.csr_start[k];
+        }
+        self.csr.clear();
+        self.csr.resize(2 * self.pairs.len(), 0);
+        // Fill using the scratch displacement slot's neighbour as a cursor is not possible;
+        // use a second pass with running offsets stored temporarily in csr_start shifted.
+        for (k, p) in self.pairs.iter().enumerate() {
+            let (i, j) = (p.i as usize, p.j as usize);
+            self.csr[self.csr_start[i] as usize] = (k as u32) << 1;
+            self.csr_start[i] += 1;
+            self.csr[self.csr_start[j] as usize] = ((k as u32) << 1) | 1;
+            self.csr_start[j] += 1;
+        }
+        // csr_start[k] now holds the end of k's range = start of k + 1; shift back.
+        for k in (1..=n).rev() {
+            self.csr_start[k] = self.csr_start[k - 1];
+        }
+        self.csr_start[0] = 0;
+        for s in &mut self.scratch {
+            s.disp = DVec3::ZERO;
+        }
+        self.side_at_rebuild_cm = self.side_cm;
+        let chunks = self.pairs.len().max(n).div_ceil(SUM_CHUNK);
+        self.chunk_sums.resize(chunks, 0.0);
+        self.rebuilds += 1;
+    }
+
+    fn parallel_particles(&self) -> bool {
+        self.pos.len() >= PAR_MIN_ITEMS
+    }
+
+    fn parallel_pairs(&self) -> bool {
+        self.pairs.len() >= PAR_MIN_ITEMS
+    }
+
+    /// Sums the pair loads per monomer in CSR order (fixed, thread-independent).
+    fn accumulate_loads(&mut self) {
+        let (csr_start, csr, pl) = (&self.csr_start, &self.csr, &self.pair_load);
+        let body = |k: usize, l: &mut Load| {
+            let mut acc = Load::default();
+            for &e in &csr[csr_start[k] as usize..csr_start[k + 1] as usize] {
+                let q = &pl[(e >> 1) as usize];
+                if e & 1 == 0 {
+                    acc.force += q.force_i;
+                    acc.damping += q.damping_i;
+                    acc.torque += q.torque_i;
+                    if q.event {
+                        acc.impulse += q.impulse_i;
+                        acc.ang_impulse += q.ang_impulse_i;
+                    }
+                } else {
+                    acc.force -= q.force_i;
+                    acc.damping -= q.damping_i;
+                    acc.torque += q.torque_j;
+                    if q.event {
+                        acc.impulse -= q.impulse_i;
+                        acc.ang_impulse += q.ang_impulse_j;
+                    }
+                }
+            }
+            *l = acc;
+        };
+        if self.pos.len() >= PAR_MIN_ITEMS {
+            self.load
+                .par_iter_mut()
+                .with_min_len(PAR_MIN_LEN)
+                .enumerate()
+                .for_each(|(k, l)| body(k, l));
+        } else {
+            self.load
+                .iter_mut()
+                .enumerate()
+                .for_each(|(k, l)| body(k, l));
+        }
+    }
+
+    fn sum_boundary(&mut self) -> f64 {
+        if !self.periodic {
+            return 0.0;
+        }
+        let par = self.parallel_pairs();
+        det_sum(&self.pair_load, &mut self.chunk_sums, par, |q| q.boundary)
+    }
+
+    // ------------------------------------------------------------------ stepping
+
+    /// Advances by one time step (velocity Verlet for translation and rotation).
+    pub fn step(&mut self) {
+        let dt = self.config.dt_s;
+        let side_old = self.side_cm;
+        let mut side_new = self.side_cm;
+        if self.periodic && self.rate_cm_s != 0.0 {
+            side_new = self.side_cm + self.rate_cm_s * dt;
+            if side_new < self.min_side_cm {
+                // The box cannot shrink below two cutoffs (at most one image per pair).
+                side_new = self.min_side_cm;
+                self.rate_cm_s = 0.0;
+            }
+        }
+        let p = KickDrift {
+            dt_s: dt,
+            inv_m: 1.0 / self.c.m0_g,
+            inv_i: 1.0 / self.c.i0_g_cm2,
+            m0_g: self.c.m0_g,
+            damping: self.damping_g_s > 0.0,
+            periodic: self.periodic,
+            side_cm: side_new,
+            rate_cm_s: self.rate_cm_s,
+        };
+        // First half kick, drift, rotation of this step, wraps.
+        let body = |(((x, v), w), (l, s)): (
+            ((&mut DVec3, &mut DVec3), &mut DVec3),
+            (&Load, &mut Scratch),
+        )| { p.first_half(x, v, w, l, s) };
+        if self.parallel_particles() {
+            self.pos
+                .par_iter_mut()
+                .zip(self.vel.par_iter_mut())
+                .zip(self.omega.par_iter_mut())
+                .zip(self.load.par_iter().zip(self.scratch.par_iter_mut()))
+                .with_min_len(PAR_MIN_LEN)
+                .for_each(body);
+        } else {
+            self.pos
+                .iter_mut()
+                .zip(self.vel.iter_mut())
+                .zip(self.omega.iter_mut())
+                .zip(self.load.iter().zip(self.scratch.iter_mut()))
+                .for_each(body);
+        }
+        self.side_cm = side_new;
+        let any_wrap = self.periodic && self.scratch.iter().any(|s| s.wrap != [0; 3]);
+        if any_wrap {
+            let sc = &self.scratch;
+            for q in &mut self.pairs {
+                let (wi, wj) = (sc[q.i as usize].wrap, sc[q.j as usize].wrap);
+                for a in 0..3 {
+                    q.shift[a] += wi[a] as i32 - wj[a] as i32;
+                }
+            }
+            let par = self.parallel_particles();
+            self.boundary_work_erg +=
+                det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.wrap_ke);
+        }
+        // Rebuild when a pair may have closed by more than the skin: 2 max|disp| + sqrt(3)|dL|.
+        let max_disp2 = if self.parallel_particles() {
+            self.scratch
+                .par_iter()
+                .with_min_len(PAR_MIN_LEN)
+                .map(|s| s.disp.length_squared())
+                .reduce(|| 0.0, f64::max)
+        } else {
+            self.scratch
+                .iter()
+                .map(|s| s.disp.length_squared())
+                .fold(0.0, f64::max)
+        };
+        let box_drift = 3f64.sqrt() * (self.side_cm - self.side_at_rebuild_cm).abs();
+        if 2.0 * max_disp2.sqrt() + box_drift > self.skin_cm {
+            self.rebuild_pair_list();
+        }
+        // Pair pass: pointer rotation, twist, plastic corrections, make/break, loads.
+        let ctx = PairCtx {
+            c: &self.c,
+            pos: &self.pos,
+            vel: &self.vel,
+            omega: &self.omega,
+            scratch: &self.scratch,
+            side_cm: self.side_cm,
+            rate_cm_s: self.rate_cm_s,
+            dt_s: dt,
+            damping_g_s: self.damping_g_s,
+            max_overlap_cm: f64::INFINITY,
+        };
+        if self.pairs.len() >= PAR_MIN_ITEMS {
+            self.pairs
+                .par_iter_mut()
+                .zip(self.pair_load.par_iter_mut())
+                .with_min_len(PAR_MIN_LEN / 2)
+                .for_each(|(q, out)| *out = update_pair(&ctx, q, out));
+        } else {
+            self.pairs
+                .iter_mut()
+                .zip(self.pair_load.iter_mut())
+                .for_each(|(q, out)| *out = update_pair(&ctx, q, out));
+        }
+        self.accumulate_loads();
+        // Second half kick.
+        let body2 = |((v, w), (l, s)): ((&mut DVec3, &mut DVec3), (&Load, &mut Scratch))| {
+            p.second_half(v, w, l, s)
+        };
+        if self.parallel_particles() {
+            self.vel
+                .par_iter_mut()
+                .zip(self.omega.par_iter_mut())
+                .zip(self.load.par_iter().zip(self.scratch.par_iter_mut()))
+                .with_min_len(PAR_MIN_LEN)
+                .for_each(body2);
+        } else {
+            self.vel
+                .iter_mut()
+                .zip(self.omega.iter_mut())
+                .zip(self.load.iter().zip(self.scratch.iter_mut()))
+                .for_each(body2);
+        }
+        if p.damping {
+            let par = self.parallel_particles();
+            self.damping_erg +=
+                det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.damping_work);
+        }
+        if self.periodic && side_new != side_old {
+            // d(KE + U)/dt = sum_c F_i . shift dL/dt (explicit L dependence of the image
+            // contacts), integrated with the trapezoidal rule over the step.
+            let g_new = self.sum_boundary();
+            self.boundary_work_erg += 0.5 * (self.boundary_sum + g_new) * (side_new - side_old);
+            self.boundary_sum = g_new;
+        } else if self.periodic {
+            self.boundary_sum = self.sum_boundary();
+        }
+        self.time_s += dt;
+        self.steps += 1;
+    }
+
+    /// Advances by `n` steps.
+    pub fn run(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    // ------------------------------------------------------------------ access
+
+    /// Monomer positions (cm); periodic positions lie in [0, L).
+    pub fn positions(&self) -> &[DVec3] {
+        &self.pos
+    }
+
+    /// Monomer velocities (cm/s).
+    pub fn velocities(&self) -> &[DVec3] {
+        &self.vel
+    }
+
+    /// Monomer angular velocities (rad/s).
+    pub fn angular_velocities(&self) -> &[DVec3] {
+        &self.omega
+    }
+
+    /// The current contacts with their full history, sorted by (i, j, shift).
+    pub fn contacts(&self) -> Vec<ContactRecord> {
+        self.pairs
+            .iter()
+            .filter_map(|p| {
+                p.contact.map(|s| ContactRecord {
+                    i: p.i as usize,
+                    j: p.j as usize,
+                    shift: p.shift,
+                    n_i: s.n_i,
+                    n_j: s.n_j,
+                    twist_rad: s.twist_rad,
+                })
+            })
+            .collect()
+    }
+
+    /// The contacting pairs (i, j) without history, appended to `out` after clearing it.
+    pub fn contact_pairs(&self, out: &mut Vec<(u32, u32)>) {
+        out.clear();
+        out.extend(
+            self.pairs
+                .iter()
+                .filter(|p| p.contact.is_some())
+                .map(|p| (p.i, p.j)),
+        );
+    }
+
+    /// Number of contacts.
+    pub fn contact_count(&self) -> usize {
+        self.pairs.iter().filter(|p| p.contact.is_some()).count()
+    }
+
+    /// Number of monomers.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there are no monomers.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// The material.
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    /// The material's derived constants.
+    pub fn constants(&self) -> &MaterialConstants {
+        &self.c
+    }
+
+    /// The configuration (with the current k_n and box side).
+    pub fn config(&self) -> EngineConfig {
+        let mut c = self.config;
+        if self.periodic {
+            c.boundary = Boundary::Periodic {
+                side_cm: self.side_cm,
+            };
+        }
+        c
+    }
+
+    /// Simulated time since construction (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Steps taken since construction.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Pair-list rebuilds so far (including the initial one).
+    pub fn pair_list_rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Candidate pairs currently in the pair list (contacts and near neighbours).
+    pub fn pair_list_len(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// Periodic box side L (cm), `None` for open boundaries.
+    pub fn box_side_cm(&self) -> Option<f64> {
+        self.periodic.then_some(self.side_cm)
+    }
+
+    /// Current box rate dL/dt (cm/s), 0 for open boundaries.
+    pub fn box_rate_cm_s(&self) -> f64 {
+        self.rate_cm_s
+    }
+
+    /// Sets the periodic box side and its rate of change dL/dt; the side then evolves
+    /// linearly, L += rate dt per step, until set again. The images move with v_j + n dL/dt
+    /// (physics.md §3.1 option A). A jump of the side (side_cm != current side) is allowed;
+    /// its work is booked to first order as sum F_i.n (L_new - L_old). Prefer calling with the
+    /// current side and a new rate. The side stops shrinking at 2 (2 r0 + skin).
+    pub fn set_box_side(&mut self, side_cm: f64, rate_cm_s: f64) -> Result<(), EngineError> {
+        if !self.periodic {
+            return Err(EngineError::NotPeriodic);
+        }
+        if !(side_cm.is_finite() && side_cm >= self.min_side_cm) {
+            return Err(EngineError::BoxSide {
+                side_cm,
+                min_cm: self.min_side_cm,
+            });
+        }
+        if !rate_cm_s.is_finite() {
+            return Err(EngineError::BoxRate { rate_cm_s });
+        }
+        self.rate_cm_s = rate_cm_s;
+        if side_cm != self.side_cm {
+            self.boundary_work_erg += self.boundary_sum * (side_cm - self.side_cm);
+            self.side_cm = side_cm;
+            // Keep positions in [0, L): wrap (velocity shifted to the image's, KE change booked
+            // as boundary work) and re-express the pair shifts.
+            for (x, (v, s)) in self
+                .pos
+                .iter_mut()
+                .zip(self.vel.iter_mut().zip(self.scratch.iter_mut()))
+            {
+                s.wrap = [0; 3];
+                let before = *v;
+                for a in 0..3 {
+                    let f = (x[a] / side_cm).floor();
+                    if f != 0.0 {
+                        x[a] = (x[a] - f * side_cm).clamp(0.0, side_cm * (1.0 - f64::EPSILON));
+                        v[a] -= f * rate_cm_s;
+                        s.wrap[a] = -(f as i8);
+                    }
+                }
+                self.boundary_work_erg +=
+                    0.5 * self.c.m0_g * (v.length_squared() - before.length_squared());
+            }
+            let sc = &self.scratch;
+            for q in &mut self.pairs {
+                let (wi, wj) = (sc[q.i as usize].wrap, sc[q.j as usize].wrap);
+                for a in 0..3 {
+                    q.shift[a] += wi[a] as i32 - wj[a] as i32;
+                }
+            }
+            self.rebuild_pair_list();
+            self.evaluate_initial_loads();
+        }
+        Ok(())
+    }
+
+    /// Sets the damping coefficient k_n (>= 0, finite).
+    pub fn set_k_n(&mut self, k_n: f64) -> Result<(), EngineError> {
+        check_k_n(k_n)?;
+        self.config.k_n = k_n;
+        self.damping_g_s = pair::damping_coefficient_g_s(&self.c, k_n);
+        Ok(())
+    }
+
+    /// The energy ledger now (serial sum in a fixed order).
+    pub fn ledger(&self) -> EnergyLedger {
+        let c = &self.c;
+        let mut l = EnergyLedger::default();
+        for v in &self.vel {
+            l.kinetic_translation_erg += 0.5 * c.m0_g * v.length_squared();
+        }
+        for w in &self.omega {
+            l.kinetic_rotation_erg += 0.5 * c.i0_g_cm2 * w.length_squared();
+        }
+        let mut d = self.folded_erg;
+        for p in &self.pairs {
+            for (a, b) in d.iter_mut().zip(p.dissipated_erg) {
+                *a += b;
+            }
+            if let Some(st) = p.contact {
+                let r = self.separation(p.i as usize, p.j as usize, p.shift);
+                let dist = r.length();
+                let x = pair::normal_force(c, 2.0 * c.r0_cm - dist).a_over_a0;
+                l.stored_normal_erg += pair::normal_energy_erg(c, x);
+                let s = st.spring_energies(c, r / dist);
+                l.stored_sliding_erg += s.sliding_erg;
+                l.stored_rolling_erg += s.rolling_erg;
+                l.stored_twisting_erg += s.twisting_erg;
+            }
+        }
+        l.dissipated_rolling_erg = d[D_ROLL];
+        l.dissipated_sliding_erg = d[D_SLIDE];
+        l.dissipated_twisting_erg = d[D_TWIST];
+        l.dissipated_breaking_erg = d[D_BREAK];
+        l.dissipated_damping_erg = self.damping_erg;
+        l.boundary_work_erg = self.boundary_work_erg;
+        l
+    }
+
+    /// Virial pressure P = [sum m0 |v|^2 + sum_contacts r_ij . F_ij] / (3 V) (dyn cm^-2),
+    /// with r_ij = x_i - (x_j + n L) and F_ij the total contact force on i (JKR + sliding +
+    /// damping) (physics.md §3.2, option A: streaming velocity 0). `None` in open space.
+    pub fn virial_pressure_dyn_cm2(&self) -> Option<f64> {
+        if !self.periodic {
+            return None;
+        }
+        let mut kin = 0.0;
+        for v in &self.vel {
+            kin += self.c.m0_g * v.length_squared();
+        }
+        let mut vir = 0.0;
+        for (p, q) in self.pairs.iter().zip(&self.pair_load) {
+            if p.contact.is_some() {
+                let r_ij = -self.separation(p.i as usize, p.j as usize, p.shift);
+                vir += r_ij.dot(q.force_i + q.damping_i);
+            }
+        }
+        Some((kin + vir) / (3.0 * self.side_cm.powi(3)))
+    }
+}
+
+fn check_k_n(k_n: f64) -> Result<(), EngineError> {
+    if !(k_n.is_finite() && k_n >= 0.0) {
+        return Err(EngineError::DampingCoefficient { k_n });
+    }
+    Ok(())
+}
+
+#[inline]
+fn shift_of(s: [i32; 3], side_cm: f64) -> DVec3 {
+    DVec3::new(s[0] as f64, s[1] as f64, s[2] as f64) * side_cm
+}
+
+/// Deterministic sum: fixed chunks summed in order, whatever the thread count.
+fn det_sum<T: Sync>(
+    items: &[T],
+    sums: &mut Vec<f64>,
+    parallel: bool,
+    f: impl Fn(&T) -> f64 + Sync,
+) -> f64 {
+    let chunks = items.len().div_ceil(SUM_CHUNK);
+    if sums.len() < chunks {
+        sums.resize(chunks, 0.0);
+    }
+    let sums = &mut sums[..chunks];
+    let chunk_sum = |(s, c): (&mut f64, &[T])| *s = c.iter().map(&f).sum::<f64>();
+    if parallel {
+        sums.par_iter_mut()
+            .zip(items.par_chunks(SUM_CHUNK))
+            .for_each(chunk_sum);
+    } else {
+        sums.iter_mut()
+            .zip(items.chunks(SUM_CHUNK))
+            .for_each(chunk_sum);
+    }
+    sums.iter().sum()
+}
+
+/// Parameters of the per-monomer half kicks.
+struct KickDrift {
+    dt_s: f64,
+    inv_m: f64,
+    inv_i: f64,
+    m0_g: f64,
+    damping: bool,
+    periodic: bool,
+    side_cm: f64,
+    rate_cm_s: f64,
+}
+
+impl KickDrift {
+    /// v(t+dt/2), omega(t+dt/2), x(t+dt), the rotation over the step, and the wrap.
+    #[inline]
+    fn first_half(&self, x: &mut DVec3, v: &mut DVec3, w: &mut DVec3, l: &Load, s: &mut Scratch) {
+        let h = 0.5 * self.dt_s;
+        let v0 = *v;
+        *v += (h * self.inv_m) * (l.force + l.damping);
+        // Exact work of the damping force in this kick: F_d . (v0 + v1)/2 * dt/2.
+        s.damping_work = if self.damping {
+            -0.5 * h * l.damping.dot(v0 + *v)
+        } else {
+            0.0
+        };
+        *w += (h * self.inv_i) * l.torque;
+        let dx = self.dt_s * *v;
+        *x += dx;
+        s.disp += dx;
+        s.rot = DQuat::from_scaled_axis(self.dt_s * *w);
+        s.wrap = [0; 3];
+        s.wrap_ke = 0.0;
+        if self.periodic {
+            let l_new = self.side_cm;
+            let before = *v;
+            for a in 0..3 {
+                // Leaving through a face: replaced by its image, which sits at x -+ L and
+                // moves with v -+ dL/dt (physics.md §3.1 option A).
+                if x[a] >= l_new {
+                    x[a] -= l_new;
+                    v[a] -= self.rate_cm_s;
+                    s.wrap[a] = -1;
+                } else if x[a] < 0.0 {
+                    x[a] += l_new;
+                    if x[a] >= l_new {
+                        x[a] = 0.0;
+                    }
+                    v[a] += self.rate_cm_s;
+                    s.wrap[a] = 1;
+                }
+            }
+            if s.wrap != [0; 3] {
+                s.wrap_ke = 0.5 * self.m0_g * (v.length_squared() - before.length_squared());
+            }
+        }
+    }
+
+    /// v(t+dt), omega(t+dt).
+    #[inline]
+    fn second_half(&self, v: &mut DVec3, w: &mut DVec3, l: &Load, s: &mut Scratch) {
+        let h = 0.5 * self.dt_s;
+        let v0 = *v;
+        *v += (h * self.inv_m) * (l.force + l.damping);
+        if self.damping {
+            s.damping_work -= 0.5 * h * l.damping.dot(v0 + *v);
+        }
+        *w += (h * self.inv_i) * l.torque;
+        if l.impulse != DVec3::ZERO || l.ang_impulse != DVec3::ZERO {
+            *v += self.inv_m * l.impulse;
+            *w += self.inv_i * l.ang_impulse;
+        }
+    }
+}
+
+/// One pair in one step: make/break, pointer rotation, twist, plastic corrections, loads.
+///
+/// Make/break timing correction. The JKR force jumps at creation (0 -> -8/9 F_c) and at
+/// breaking (-5/9 F_c -> 0). Velocity Verlet applies a force for half a step on either side
+/// of the step in which the event is detected, whereas the event happened at some time inside
+/// the step; the mismatch is an O(F_c v dt) energy error per event with a random sign (it
+/// depends on the phase of the event within the step) that spoils the sticking threshold.
+/// The exact crossing time follows from the (mid-step) normal velocity: the contact existed
+/// for tau = delta/u of the step at creation and for tau = dt + (delta + delta_c)/u_sep at
+/// breaking, so an extra impulse F (tau - dt/2) is added in the second half kick.
+#[inline]
+fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
+    let c = ctx.c;
+    let (i, j) = (q.i as usize, q.j as usize);
+    let r = ctx.pos[j] + shift_of(q.shift, ctx.side_cm) - ctx.pos[i];
+    let d2 = r.length_squared();
+    let two_r0 = 2.0 * c.r0_cm;
+    let dt = ctx.dt_s;
+    let Some(mut st) = q.contact else {
+        // Contact creation at delta >= 0 (physics.md §1.2).
+        if d2 > two_r0 * two_r0 {
+            return PairLoad::default();
+        }
+        let d = d2.sqrt();
+        let e = r / d;
+        let st = ContactState::fresh(e);
+        q.contact = Some(st);
+        let mut load = evaluate(ctx, q, &st, e, d);
+        // Approach speed over the step (the drift used the mid-step velocities).
+        let u = (ctx.vel[i] - ctx.vel[j] - shift_of(q.shift, ctx.rate_cm_s)).dot(e);
+        let delta = two_r0 - d;
+        if u > 0.0 {
+            let tau = (delta / u).min(dt);
+            load.event = true;
+            load.impulse_i = (tau - 0.5 * dt) * (load.force_i + load.damping_i);
+        }
+        return load;
+    };
+    let d = d2.sqrt();
+    let e = r / d;
+    let delta = two_r0 - d;
+    if delta < -c.delta_c_cm {
+        // Breaking: the remaining stored energy is dissipated (physics.md §1.6).
+        let springs = st.spring_energies(c, e).total_erg();
+        q.dissipated_erg[D_BREAK] += pair::normal_energy_erg(c, crate::jkr::X_BREAK) + springs;
+        q.contact = None;
+        let mut load = PairLoad::default();
+        let u_sep = (ctx.vel[j] + shift_of(q.shift, ctx.rate_cm_s) - ctx.vel[i]).dot(e);
+        if u_sep > 0.0 {
+            let tau = (dt + (delta + c.delta_c_cm) / u_sep).clamp(0.0, dt);
+            let k = tau - 0.5 * dt;
+            load.event = true;
+            load.impulse_i = k * (old.force_i + old.damping_i);
+            load.ang_impulse_i = k * old.torque_i;
+            load.ang_impulse_j = k * old.torque_j;
+        }
+        return load;
+    }
+    let _ = ctx.max_overlap_cm;
+    // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
+    st.n_i = (ctx.scratch[i].rot * st.n_i).normalize();
+    st.n_j = (ctx.scratch[j].rot * st.n_j).normalize();
+    // d(phi_t)/dt = (omega_i - omega_j) . e, with the mid-step angular velocities.
+    st.twist_rad += ctx.dt_s * (ctx.omega[i] - ctx.omega[j]).dot(e);
+    let diss = st.apply_plastic_corrections(c, e);
+    q.dissipated_erg[D_ROLL] += diss.rolling_erg;
+    q.dissipated_erg[D_SLIDE] += diss.sliding_erg;
+    q.dissipated_erg[D_TWIST] += diss.twisting_erg;
+    q.contact = Some(st);
+    evaluate(ctx, q, &st, e, d)
+}
+
+/// Loads of a contact (pure function of the state).
+#[inline]
+fn evaluate(ctx: &PairCtx, q: &Pair, st: &ContactState, e: DVec3, d: f64) -> PairLoad {
+    let c = ctx.c;
+    let nf = pair::normal_force(c, 2.0 * c.r0_cm - d);
+    let t = st.tangential_loads(c, e, d);
+    // F_n > 0 is repulsive: pushes i away from j, along -e.
+    let force_i = t.force_i_dyn - nf.force_dyn * e;
+    let damping_i = if ctx.damping_g_s > 0.0 {
+        // F_i = -k_n (m0/t_c) [(v_i - v_j').e] e with the image velocity v_j' = v_j + n dL/dt
+        // (physics.md §2, §3.1).
+        let (i, j) = (q.i as usize, q.j as usize);
+        let v_rel = ctx.vel[j] + shift_of(q.shift, ctx.rate_cm_s) - ctx.vel[i];
+        (ctx.damping_g_s * v_rel.dot(e)) * e
+    } else {
+        DVec3::ZERO
+    };
+    let boundary = if q.shift == [0; 3] {
+        0.0
+    } else {
+        force_i.dot(DVec3::new(
+            q.shift[0] as f64,
+            q.shift[1] as f64,
+            q.shift[2] as f64,
+        ))
+    };
+    PairLoad {
+        force_i,
+        damping_i,
+        torque_i: t.torque_i_dyn_cm,
+        torque_j: t.torque_j_dyn_cm,
+        boundary,
+        ..PairLoad::default()
+    }
+}

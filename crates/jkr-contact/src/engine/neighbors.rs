@@ -1,0 +1,172 @@
+//! Cell-list neighbour search: all pairs closer than a cutoff, open or periodic.
+//!
+//! Cells are at least one cutoff wide. Particles are sorted by cell key (no hashing: a sorted
+//! key array and binary search over it), so sparse aggregates in open space need memory
+//! only for occupied cells. Periodic boxes with fewer than three cells per side fall back to
+//! a direct search over all pairs and all 27 images.
+
+use glam::DVec3;
+
+/// Key of a candidate pair: i < j, image cell of j seen from i.
+pub(crate) type PairKey = (u32, u32, [i32; 3]);
+
+/// Reusable buffers of the neighbour search.
+#[derive(Debug, Default)]
+pub(crate) struct NeighborSearch {
+    /// (cell key, particle) sorted by key.
+    cells: Vec<(u64, u32)>,
+    /// Per-particle cell coordinates.
+    coords: Vec<[i64; 3]>,
+}
+
+impl NeighborSearch {
+    /// Fills `out` with every pair (i < j, shift) whose distance is below `cutoff_cm`, sorted
+    /// by (i, j, shift). Periodic positions must lie in [0, side).
+    pub(crate) fn find_pairs(
+        &mut self,
+        pos: &[DVec3],
+        side_cm: Option<f64>,
+        cutoff_cm: f64,
+        out: &mut Vec<PairKey>,
+    ) {
+        out.clear();
+        let n = pos.len();
+        if n < 2 {
+            return;
+        }
+        let cut2 = cutoff_cm * cutoff_cm;
+        // Grid geometry.
+        let (origin, cell_cm, dims) = match side_cm {
+            Some(l) => {
+                let m = (l / cutoff_cm).floor();
+                if m < 3.0 {
+                    brute_force_periodic(pos, l, cut2, out);
+                    return;
+                }
+                let m = m.min((1u64 << 20) as f64) as i64;
+                (DVec3::ZERO, l / m as f64, [m, m, m])
+            }
+            None => {
+                let (mut lo, mut hi) = (pos[0], pos[0]);
+                for p in pos {
+                    lo = lo.min(*p);
+                    hi = hi.max(*p);
+                }
+                let ext = hi - lo;
+                // Cap the grid at 2^20 cells per axis (keys fit in 60 bits).
+                let cell = cutoff_cm.max(ext.max_element() / (1u64 << 20) as f64);
+                let d = |e: f64| (e / cell).floor() as i64 + 1;
+                (lo, cell, [d(ext.x), d(ext.y), d(ext.z)])
+            }
+        };
+        let key = |c: [i64; 3]| (c[0] + dims[0] * (c[1] + dims[1] * c[2])) as u64;
+        self.coords.clear();
+        self.cells.clear();
+        for (k, p) in pos.iter().enumerate() {
+            let q = (*p - origin) / cell_cm;
+            let c = [
+                (q.x.floor() as i64).clamp(0, dims[0] - 1),
+                (q.y.floor() as i64).clamp(0, dims[1] - 1),
+                (q.z.floor() as i64).clamp(0, dims[2] - 1),
+            ];
+            self.coords.push(c);
+            self.cells.push((key(c), k as u32));
+        }
+        self.cells.sort_unstable();
+        let periodic = side_cm.is_some();
+        let l = side_cm.unwrap_or(0.0);
+        for i in 0..n {
+            let start = out.len();
+            let ci = self.coords[i];
+            for dz in -1..=1i64 {
+                for dy in -1..=1i64 {
+                    for dx in -1..=1i64 {
+                        let mut c = [ci[0] + dx, ci[1] + dy, ci[2] + dz];
+                        let mut shift = [0i32; 3];
+                        let mut outside = false;
+                        for a in 0..3 {
+                            if periodic {
+                                shift[a] = c[a].div_euclid(dims[a]) as i32;
+                                c[a] = c[a].rem_euclid(dims[a]);
+                            } else if c[a] < 0 || c[a] >= dims[a] {
+                                outside = true;
+                            }
+                        }
+                        if outside {
+                            continue;
+                        }
+                        let k = key(c);
+                        let lo = self.cells.partition_point(|e| e.0 < k);
+                        let sh = DVec3::new(shift[0] as f64, shift[1] as f64, shift[2] as f64) * l;
+                        for &(kk, j) in &self.cells[lo..] {
+                            if kk != k {
+                                break;
+                            }
+                            if (j as usize) <= i {
+                                continue;
+                            }
+                            let r = pos[j as usize] + sh - pos[i];
+                            if r.length_squared() < cut2 {
+                                out.push((i as u32, j, shift));
+                            }
+                        }
+                    }
+                }
+            }
+            out[start..].sort_unstable();
+        }
+    }
+}
+
+fn brute_force_periodic(pos: &[DVec3], l: f64, cut2: f64, out: &mut Vec<PairKey>) {
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            for sz in -1..=1 {
+                for sy in -1..=1 {
+                    for sx in -1..=1 {
+                        let sh = DVec3::new(sx as f64, sy as f64, sz as f64) * l;
+                        if (pos[j] + sh - pos[i]).length_squared() < cut2 {
+                            out.push((i as u32, j as u32, [sx, sy, sz]));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn brute_open(pos: &[DVec3], cut: f64) -> Vec<PairKey> {
+        let mut v = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                if (pos[j] - pos[i]).length_squared() < cut * cut {
+                    v.push((i as u32, j as u32, [0; 3]));
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn cell_search_matches_brute_force() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let pos: Vec<DVec3> = (0..400)
+            .map(|_| DVec3::new(rng.random(), rng.random(), rng.random()) * 10.0)
+            .collect();
+        let mut ns = NeighborSearch::default();
+        let mut out = Vec::new();
+        ns.find_pairs(&pos, None, 1.3, &mut out);
+        assert_eq!(out, brute_open(&pos, 1.3));
+        ns.find_pairs(&pos, Some(10.0), 1.3, &mut out);
+        let mut want = Vec::new();
+        brute_force_periodic(&pos, 10.0, 1.3 * 1.3, &mut want);
+        assert_eq!(out, want);
+        assert!(out.iter().any(|p| p.2 != [0; 3]));
+    }
+}
