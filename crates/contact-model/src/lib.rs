@@ -19,12 +19,21 @@
 //! # Ok::<(), contact_model::ModelError>(())
 //! ```
 
+pub mod data;
 mod error;
+pub mod fit;
+mod io;
 mod model;
+pub mod montecarlo;
+pub mod plot;
 
+pub use data::{load_fit_points, synthetic_rows, DataRow, FitPoint, Selection, SyntheticSpec};
 pub use error::ModelError;
+pub use fit::{fit_c, fit_c2, fit_c_con, FitOptions, FitResult, FitTarget, Sigma2Curve};
+pub use io::write_atomic;
 pub use jkr_contact::Material;
 pub use model::{
     compressive_strength_dyn_cm2, volume_loss_over_rp3, ContactModel, ContactSolution, Model,
     Saturation, SaturationKind, C2_DEFAULT, C_CON_DEFAULT, C_DEFAULT, PHI_MAX,
 };
+pub use montecarlo::{mc_error, mc_table, McStats, McTable};

@@ -8,7 +8,8 @@
 //! * model 1: phi_e = phi_s (1 + eps), eps = V_r/(C a^3) = (2 pi/(3C)) x (2 + s)/(1 + s)^2,
 //! * model 2: eps = V_r/(C_2 a^2 delta) = (2 pi/(3 C_2)) (2 + s)/(1 + s), delta/r_p = x^2/(1 + s),
 //! * the bracket of Eq. 14, with u = 1/phi - 1/phi_max:
-//!   u_e^-2 - u_s^-2 = (u_s - u_e)(u_s + u_e)/(u_e u_s)^2 and u_s - u_e = eps/phi_e exactly,
+//!   u_e^-2 - u_s^-2 = (u_s - u_e)(u_s + u_e)/(u_e u_s)^2 and u_s - u_e = eps/phi_e exactly
+//!   (evaluated with w = phi_s u, which is O(1) even for phi_s = 1e-300),
 //!
 //! and v0 is computed through its logarithm, so a/r_p = 1e-300 neither underflows nor loses digits.
 
@@ -108,8 +109,8 @@ pub struct ContactModel {
     two_e_over_m0: f64,
     /// phi_max - phi_s, computed once (exact for phi_s near phi_max by Sterbenz).
     dphi_max: f64,
-    /// u_s = 1/phi_s - 1/phi_max = (phi_max - phi_s)/(phi_s phi_max).
-    u_s: f64,
+    /// w_s = phi_s u_s = phi_s (1/phi_s - 1/phi_max) = (phi_max - phi_s)/phi_max.
+    w_s: f64,
     saturation: Saturation,
 }
 
@@ -120,7 +121,7 @@ fn check_phi(name: &'static str, phi: f64) -> Result<f64, ModelError> {
 
 /// s = sqrt(1 - x^2) with 1 - x^2 = (1 - x)(1 + x) so that it stays accurate as x -> 1.
 #[inline]
-fn s_of(x: f64) -> f64 {
+pub(crate) fn s_of(x: f64) -> f64 {
     ((1.0 - x) * (1.0 + x)).max(0.0).sqrt()
 }
 
@@ -140,7 +141,7 @@ impl ContactModel {
             c_con: C_CON_DEFAULT,
             two_e_over_m0,
             dphi_max,
-            u_s: dphi_max / (phi_s * PHI_MAX),
+            w_s: dphi_max / PHI_MAX,
             saturation: Saturation {
                 kind: SaturationKind::PebbleRadius,
                 a_over_rp_max: 1.0,
@@ -173,6 +174,15 @@ impl ContactModel {
         Ok(self)
     }
 
+    /// Switches the model and sets its constant in one step (model 2 with a large C_2 admits
+    /// phi_s that the default C_2 = 7.1 does not, so the two-step form could fail).
+    pub fn with_model_and_c(mut self, model: Model, c: f64) -> Result<Self, ModelError> {
+        self.model = model;
+        self.c = check_positive("c", c)?;
+        self.saturation = self.find_saturation()?;
+        Ok(self)
+    }
+
     /// The model variant.
     pub fn model(&self) -> Model {
         self.model
@@ -194,16 +204,24 @@ impl ContactModel {
         self.saturation
     }
 
+    /// The per-(material, phi_s) constants of Eq. 14: (phi_s, phi_max - phi_s, w_s, 2 E_roll/m0).
+    pub(crate) fn eq14_constants(&self) -> (f64, f64, f64, f64) {
+        (self.phi_s, self.dphi_max, self.w_s, self.two_e_over_m0)
+    }
+
     /// eps = phi_e/phi_s - 1 = V_r / (compressed volume) at x = a/r_p (stable forms).
     #[inline]
     fn eps(&self, x: f64) -> f64 {
         shape_eps(self.model, x) / self.c
     }
 
-    /// True when phi_e(x) < phi_max, i.e. phi_max - phi_s - phi_s eps > 0.
+    /// True when phi_e(x) < phi_max, in both forms that enter the model: the reported
+    /// phi_e = phi_s (1 + eps) and the gap phi_max - phi_e = (phi_max - phi_s) - phi_s eps used by
+    /// Eq. 14 (they can disagree by an ulp; the domain ends where either says so).
     #[inline]
     fn below_close_packing(&self, x: f64) -> bool {
-        self.dphi_max - self.phi_s * self.eps(x) > 0.0
+        let eps = self.eps(x);
+        self.dphi_max - self.phi_s * eps > 0.0 && self.phi_s * (1.0 + eps) < PHI_MAX
     }
 
     /// Finds the end of the domain: a/r_p = 1, or the largest double with phi_e < phi_max.
@@ -255,22 +273,15 @@ impl ContactModel {
         let (shape, x_dshape) = shape_eps_and_log_derivative(self.model, x, s);
         let eps = shape / self.c;
         let x_deps = x_dshape / self.c;
-        let phi_e = self.phi_s * (1.0 + eps);
-        // u_e = (phi_max - phi_e)/(phi_e phi_max) with phi_max - phi_e = (phi_max - phi_s) - phi_s eps.
-        let u_e = (self.dphi_max - self.phi_s * eps) / (phi_e * PHI_MAX);
-        let u_s = self.u_s;
-        // D = (u_s - u_e)(u_s + u_e)/(u_e u_s)^2, u_s - u_e = eps/phi_e exactly.
-        let ln_d = eps.ln() - phi_e.ln() + (u_s + u_e).ln() - 2.0 * (u_e * u_s).ln();
-        let (ln_w, dln_w) = match self.model {
-            Model::One => (3.0 * x.ln(), 3.0),
-            // W = x^2 delta/r_p = x^4/(1 + s); d ln W/d ln x = 4 + x^2/(s (1 + s)).
-            Model::Two => (4.0 * x.ln() - (1.0 + s).ln(), 4.0 + x * x / (s * (1.0 + s))),
-        };
+        let (_, w_e, ln_d) = bracket_terms(self.phi_s, self.dphi_max, self.w_s, eps);
+        let w_s = self.w_s;
+        let (ln_w, dln_w) = compressed_volume_log(self.model, x, s);
         let ln_v0 = 0.5 * ((self.two_e_over_m0 * self.c).ln() + eps.ln_1p() + ln_w + ln_d);
         // dD/d eps = 2 phi_s u_e^-3/phi_e^2; with D as above, (x deps/dx) d ln D/d eps
-        // = (d ln g/d ln x) 2 phi_s u_s^2/(phi_e u_e (u_s + u_e)): no D, so no underflow.
+        // = (d ln g/d ln x) 2 phi_s u_s^2/(phi_e u_e (u_s + u_e))
+        // = (d ln g/d ln x) 2 w_s^2/((1 + eps) w_e (w_s + w_e)): no D, so no underflow.
         let dln_g = x_dshape / shape;
-        let d_term = dln_g * 2.0 * self.phi_s * u_s * u_s / (phi_e * u_e * (u_s + u_e));
+        let d_term = dln_g * 2.0 * w_s * w_s / ((1.0 + eps) * w_e * (w_s + w_e));
         let slope = 0.5 * (x_deps / (1.0 + eps) + dln_w + d_term);
         (ln_v0, slope)
     }
@@ -378,8 +389,12 @@ impl ContactModel {
         }
         let t_max = x_max.ln();
         // Start from the leading-order power law (exact as v0 -> 0), clamped into the domain.
-        let guess = self.power_law_x(v0);
-        let mut t = if guess.is_finite() && guess > 0.0 { guess.ln().min(t_max) } else { t_max };
+        let guess = self.ln_power_law_x(v0);
+        let mut t = if guess.is_finite() {
+            guess.min(t_max)
+        } else {
+            t_max
+        };
         let t_floor = f64::MIN_POSITIVE.ln();
         let (mut lo, mut hi) = (f64::NEG_INFINITY, t_max);
         // The evaluated end points in x (x_lo = 0 until a lower bracket is found).
@@ -421,7 +436,10 @@ impl ContactModel {
         }
         Err(ModelError::NoConvergence {
             what: "inverse a/r_p(v0)",
-            detail: format!("v0 = {v0} cm/s, phi_s = {}, c = {}: 200 iterations", self.phi_s, self.c),
+            detail: format!(
+                "v0 = {v0} cm/s, phi_s = {}, c = {}: 200 iterations",
+                self.phi_s, self.c
+            ),
         })
     }
 
@@ -450,25 +468,27 @@ impl ContactModel {
     /// model 1: K = sqrt(2 pi E_roll/m0) phi_s (1 - phi_s/phi_max)^(-3/2) (independent of C);
     /// model 2: K = sqrt((C_2 E_roll/m0)(1 + eps0) D(eps0)), eps0 = pi/C_2.
     pub fn power_law_coefficient_cm_s(&self) -> f64 {
+        self.ln_power_law_coefficient().exp()
+    }
+
+    /// ln K, evaluated in logs so that no phi_s in (0, phi_max) overflows.
+    fn ln_power_law_coefficient(&self) -> f64 {
         match self.model {
             Model::One => {
-                (PI * self.two_e_over_m0).sqrt()
-                    * self.phi_s
-                    * (self.dphi_max / PHI_MAX).powf(-1.5)
+                0.5 * (PI * self.two_e_over_m0).ln() + self.phi_s.ln() - 1.5 * self.w_s.ln()
             }
             Model::Two => {
+                // v0^2 -> (2 C_2 E_roll/m0)(1 + eps0)(x^4/2) D(eps0): delta/r_p -> x^2/2.
                 let eps0 = PI / self.c;
-                let phi_e = self.phi_s * (1.0 + eps0);
-                let u_e = (self.dphi_max - self.phi_s * eps0) / (phi_e * PHI_MAX);
-                let u_s = self.u_s;
-                let d = eps0 / phi_e * (u_s + u_e) / (u_e * u_s).powi(2);
-                (0.5 * self.two_e_over_m0 * self.c * (1.0 + eps0) * d).sqrt()
+                let (_, _, ln_d) = bracket_terms(self.phi_s, self.dphi_max, self.w_s, eps0);
+                0.5 * ((0.5 * self.two_e_over_m0 * self.c).ln() + eps0.ln_1p() + ln_d)
             }
         }
     }
 
-    fn power_law_x(&self, v0: f64) -> f64 {
-        (v0 / self.power_law_coefficient_cm_s()).sqrt()
+    /// ln of the power-law a/r_p at v0.
+    fn ln_power_law_x(&self, v0: f64) -> f64 {
+        0.5 * (v0.ln() - self.ln_power_law_coefficient())
     }
 
     /// The low-velocity power law a/r_p = (v0/K)^(1/2) (the corrected Appendix D, see
@@ -476,7 +496,7 @@ impl ContactModel {
     /// against the full model goes to 0 as v0 -> 0.
     pub fn power_law_a_over_rp(&self, v0_cm_s: f64) -> Result<f64, ModelError> {
         let v0 = check_positive("v0_cm_s", v0_cm_s)?;
-        Ok(self.power_law_x(v0))
+        Ok(self.ln_power_law_x(v0).exp())
     }
 
     /// The paper's printed Appendix D law (Eq. D4, model 1):
@@ -508,7 +528,7 @@ pub(crate) fn shape_eps(model: Model, x: f64) -> f64 {
 /// model 2: g = (2 pi/3)(2 + s)/(1 + s),      x g' = (2 pi/3) x^2/(s (1 + s)^2).
 /// The derivative is infinite at x = 1 (s = 0); the root finder then bisects.
 #[inline]
-fn shape_eps_and_log_derivative(model: Model, x: f64, s: f64) -> (f64, f64) {
+pub(crate) fn shape_eps_and_log_derivative(model: Model, x: f64, s: f64) -> (f64, f64) {
     const K: f64 = 2.0 * PI / 3.0;
     let p = 1.0 + s;
     match model {
@@ -517,6 +537,30 @@ fn shape_eps_and_log_derivative(model: Model, x: f64, s: f64) -> (f64, f64) {
             (g, g + K * x * x * x * (3.0 + s) / (s * p * p * p))
         }
         Model::Two => (K * (2.0 + s) / p, K * x * x / (s * p * p)),
+    }
+}
+
+/// (phi_e, w_e, ln D) for eps = phi_e/phi_s - 1, with D = u_e^-2 - u_s^-2 the bracket of paper
+/// Eq. 14, u = 1/phi - 1/phi_max. Cancellation-free and overflow-free: with w = phi_s u (O(1)),
+/// w_s = (phi_max - phi_s)/phi_max, w_e = ((phi_max - phi_s) - phi_s eps)/((1 + eps) phi_max),
+/// D = phi_s^2 (w_s - w_e)(w_s + w_e)/(w_e w_s)^2 and w_s - w_e = eps/(1 + eps) exactly.
+/// Requires phi_e < phi_max (w_e > 0).
+#[inline]
+pub(crate) fn bracket_terms(phi_s: f64, dphi_max: f64, w_s: f64, eps: f64) -> (f64, f64, f64) {
+    let phi_e = phi_s * (1.0 + eps);
+    let w_e = (dphi_max - phi_s * eps) / ((1.0 + eps) * PHI_MAX);
+    let ln_d =
+        2.0 * phi_s.ln() + eps.ln() - eps.ln_1p() + (w_s + w_e).ln() - 2.0 * (w_e.ln() + w_s.ln());
+    (phi_e, w_e, ln_d)
+}
+
+/// (ln W, d ln W/d ln x) for the compressed volume over c r_p^3: W = x^3 (model 1, paper Eq. 14)
+/// or W = x^2 delta/r_p = x^4/(1 + s) (model 2, Eq. A4, delta/r_p = 1 - s = x^2/(1 + s)).
+#[inline]
+pub(crate) fn compressed_volume_log(model: Model, x: f64, s: f64) -> (f64, f64) {
+    match model {
+        Model::One => (3.0 * x.ln(), 3.0),
+        Model::Two => (4.0 * x.ln() - (1.0 + s).ln(), 4.0 + x * x / (s * (1.0 + s))),
     }
 }
 

@@ -1,0 +1,349 @@
+//! The simulation-data file the fits read (written by the sweep): one row per collision.
+//!
+//! Schema (docs/contact-model.md §6): CSV with a header, or a JSON array of objects, with the keys
+//! `material` (preset name or material JSON file), `phi_s`, `n_p` (monomers per pebble),
+//! `v0_cm_s`, `a_over_rp`, `n_con` (contact points on the contact surface), `r_p_cm`, `r0_cm`.
+//! Extra columns are ignored, so the sweep may add its own (seed, orientation, ...).
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use jkr_contact::Material;
+use serde::{Deserialize, Serialize};
+
+use crate::error::ModelError;
+use crate::model::PHI_MAX;
+
+/// One simulated collision, as stored in the data file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DataRow {
+    /// Material preset name (`ice`, `silicate`) or material JSON file path.
+    pub material: String,
+    /// Initial filling factor of the pebbles.
+    pub phi_s: f64,
+    /// Number of monomers per pebble.
+    pub n_p: u64,
+    /// Collision velocity (relative; each pebble moves at v0/2).
+    pub v0_cm_s: f64,
+    /// Measured contact radius over pebble radius, a_c,2d / a_c,3d (paper Eqs. 17 and 19).
+    pub a_over_rp: f64,
+    /// Number of contact points on the contact surface.
+    pub n_con: f64,
+    /// Measured pebble radius (cm).
+    pub r_p_cm: f64,
+    /// Monomer radius (cm).
+    pub r0_cm: f64,
+}
+
+/// Which rows of a data file a fit uses (all bounds inclusive; `None` = no bound).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Selection {
+    /// Only rows with v0 >= this.
+    pub v0_min_cm_s: Option<f64>,
+    /// Only rows with v0 <= this.
+    pub v0_max_cm_s: Option<f64>,
+    /// Only rows whose `material` equals this string.
+    pub material: Option<String>,
+    /// Only rows with n_p >= this.
+    pub n_p_min: Option<u64>,
+    /// Only rows with n_p <= this.
+    pub n_p_max: Option<u64>,
+    /// Only rows with |phi_s - this| <= 1e-9.
+    pub phi_s: Option<f64>,
+}
+
+impl Selection {
+    /// Whether `row` passes every bound.
+    pub fn accepts(&self, row: &DataRow) -> bool {
+        self.v0_min_cm_s.is_none_or(|v| row.v0_cm_s >= v)
+            && self.v0_max_cm_s.is_none_or(|v| row.v0_cm_s <= v)
+            && self.material.as_ref().is_none_or(|m| &row.material == m)
+            && self.n_p_min.is_none_or(|n| row.n_p >= n)
+            && self.n_p_max.is_none_or(|n| row.n_p <= n)
+            && self.phi_s.is_none_or(|p| (row.phi_s - p).abs() <= 1e-9)
+    }
+}
+
+/// One data point prepared for the fits: its material resolved, N_con normalised.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitPoint {
+    /// The monomer material (E_roll and m0 enter Eq. 14).
+    pub material: Material,
+    /// Initial filling factor.
+    pub phi_s: f64,
+    /// Measured collision velocity.
+    pub v0_cm_s: f64,
+    /// Measured a/r_p.
+    pub a_over_rp: f64,
+    /// N_con (r_p/r0)^-2 from the data (the paper's Fig. 6 axis); may be 0.
+    pub n_con_norm: f64,
+}
+
+fn data_err(path: &Path, detail: String) -> ModelError {
+    ModelError::Data {
+        path: path.display().to_string(),
+        detail,
+    }
+}
+
+/// Reads a data file (`.json`: array of objects; anything else: CSV with a header).
+/// Errors: unreadable, malformed, or empty file.
+pub fn read_rows(path: &Path) -> Result<Vec<DataRow>, ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|e| data_err(path, e.to_string()))?;
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let rows: Vec<DataRow> = if is_json {
+        serde_json::from_str(&text).map_err(|e| data_err(path, format!("malformed JSON: {e}")))?
+    } else {
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut rows = Vec::new();
+        for (i, rec) in reader.deserialize().enumerate() {
+            // Row numbers count the header as line 1.
+            rows.push(
+                rec.map_err(|e| data_err(path, format!("malformed CSV at line {}: {e}", i + 2)))?,
+            );
+        }
+        rows
+    };
+    if rows.is_empty() {
+        return Err(data_err(path, "no data rows".into()));
+    }
+    Ok(rows)
+}
+
+/// Checks one row's values; `row_no` is 1-based over the data rows.
+fn validate_row(path: &Path, row_no: usize, r: &DataRow) -> Result<(), ModelError> {
+    let bad = |name: &str, value: f64, allowed: &str| {
+        Err(data_err(
+            path,
+            format!("row {row_no}: {name} = {value} is out of range: allowed {allowed}"),
+        ))
+    };
+    if !(r.phi_s.is_finite() && r.phi_s > 0.0 && r.phi_s < PHI_MAX) {
+        return bad("phi_s", r.phi_s, &format!("(0, {PHI_MAX})"));
+    }
+    if !(r.v0_cm_s.is_finite() && r.v0_cm_s > 0.0) {
+        return bad("v0_cm_s", r.v0_cm_s, "finite and > 0");
+    }
+    if !(r.a_over_rp.is_finite() && r.a_over_rp > 0.0 && r.a_over_rp <= 1.0) {
+        return bad("a_over_rp", r.a_over_rp, "(0, 1]");
+    }
+    if !(r.n_con.is_finite() && r.n_con >= 0.0) {
+        return bad("n_con", r.n_con, "finite and >= 0");
+    }
+    if !(r.r_p_cm.is_finite() && r.r_p_cm > 0.0) {
+        return bad("r_p_cm", r.r_p_cm, "finite and > 0");
+    }
+    if !(r.r0_cm.is_finite() && r.r0_cm > 0.0) {
+        return bad("r0_cm", r.r0_cm, "finite and > 0");
+    }
+    Ok(())
+}
+
+/// Validates the rows, applies `selection`, resolves each material once and returns fit points.
+///
+/// Errors: a row out of range (named by row number and key), an unknown material, or a row whose
+/// `r0_cm` disagrees with its material's r0 (one source of truth for constants).
+pub fn fit_points(
+    path: &Path,
+    rows: &[DataRow],
+    selection: &Selection,
+) -> Result<Vec<FitPoint>, ModelError> {
+    let mut materials: HashMap<&str, Material> = HashMap::new();
+    let mut out = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        validate_row(path, i + 1, r)?;
+        if !selection.accepts(r) {
+            continue;
+        }
+        let material = match materials.get(r.material.as_str()) {
+            Some(m) => m.clone(),
+            None => {
+                let m = Material::from_name_or_file(&r.material)?;
+                materials.insert(&r.material, m.clone());
+                m
+            }
+        };
+        if ((r.r0_cm - material.r0_cm) / material.r0_cm).abs() > 1e-6 {
+            return Err(data_err(
+                path,
+                format!(
+                    "row {}: r0_cm = {} differs from material '{}' r0_cm = {}",
+                    i + 1,
+                    r.r0_cm,
+                    r.material,
+                    material.r0_cm
+                ),
+            ));
+        }
+        out.push(FitPoint {
+            material,
+            phi_s: r.phi_s,
+            v0_cm_s: r.v0_cm_s,
+            a_over_rp: r.a_over_rp,
+            n_con_norm: r.n_con / (r.r_p_cm / r.r0_cm).powi(2),
+        });
+    }
+    Ok(out)
+}
+
+/// Reads `path` and returns the selected fit points (see [`read_rows`], [`fit_points`]).
+pub fn load_fit_points(path: &Path, selection: &Selection) -> Result<Vec<FitPoint>, ModelError> {
+    let rows = read_rows(path)?;
+    fit_points(path, &rows, selection)
+}
+
+/// Writes rows as CSV with the schema's header (used for synthetic data and tests).
+pub fn write_rows_csv(path: &Path, rows: &[DataRow]) -> Result<(), ModelError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(|e| ModelError::Output {
+            path: path.display().to_string(),
+            detail: e.to_string(),
+        })?;
+    }
+    let bytes = w.into_inner().map_err(|e| ModelError::Output {
+        path: path.display().to_string(),
+        detail: e.to_string(),
+    })?;
+    crate::io::write_atomic(path, &bytes)
+}
+
+/// How to build a synthetic data set from the model itself (tests, demos, benchmarks).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticSpec {
+    /// Material spec written to each row (`ice`, `silicate` or a file).
+    pub material: String,
+    /// Initial filling factors.
+    pub phi_s: Vec<f64>,
+    /// True collision velocities (cm/s).
+    pub v0_cm_s: Vec<f64>,
+    /// Compression constant of model 1 that generates a/r_p.
+    pub c: f64,
+    /// C_con that generates n_con.
+    pub c_con: f64,
+    /// Gaussian scatter (standard deviation, in dex) applied to v0 and to n_con.
+    pub noise_dex: f64,
+    /// Seed of the Pcg64 stream.
+    pub seed: u64,
+    /// Pebble radius over monomer radius.
+    pub r_p_over_r0: f64,
+}
+
+/// Rows generated by model 1 (a/r_p from the true v0, then v0 and n_con scattered by
+/// `noise_dex` in log10). Saturated (v0 beyond the model's reach) combinations are left out.
+pub fn synthetic_rows(spec: &SyntheticSpec) -> Result<Vec<DataRow>, ModelError> {
+    use rand::RngExt;
+    let material = Material::from_name_or_file(&spec.material)?;
+    crate::error::check_positive("r_p_over_r0", spec.r_p_over_r0)?;
+    if !(spec.noise_dex.is_finite() && spec.noise_dex >= 0.0) {
+        return Err(ModelError::OutOfRange {
+            name: "noise_dex",
+            value: spec.noise_dex,
+            allowed: "finite and >= 0".into(),
+        });
+    }
+    let mut rng = rand_pcg::Pcg64::new(spec.seed as u128, 0xda7a);
+    // Box-Muller: one standard normal from two uniforms on (0, 1].
+    let mut normal = move || {
+        let u1: f64 = 1.0 - rng.random::<f64>();
+        let u2: f64 = rng.random();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    };
+    let r0 = material.r0_cm;
+    let r_p = spec.r_p_over_r0 * r0;
+    let n_p = |phi: f64| (phi * spec.r_p_over_r0.powi(3)).round() as u64;
+    let mut rows = Vec::new();
+    for &phi in &spec.phi_s {
+        let model = crate::model::ContactModel::new(&material, phi)?
+            .with_c(spec.c)?
+            .with_c_con(spec.c_con)?;
+        for &v0 in &spec.v0_cm_s {
+            let sol = model.contact(v0)?;
+            if sol.saturated {
+                continue;
+            }
+            let v_noisy = v0 * 10f64.powf(spec.noise_dex * normal());
+            let n_con =
+                sol.n_con_norm * spec.r_p_over_r0.powi(2) * 10f64.powf(spec.noise_dex * normal());
+            rows.push(DataRow {
+                material: spec.material.clone(),
+                phi_s: phi,
+                n_p: n_p(phi),
+                v0_cm_s: v_noisy,
+                a_over_rp: sol.a_over_rp,
+                n_con,
+                r_p_cm: r_p,
+                r0_cm: r0,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(v0: f64) -> DataRow {
+        DataRow {
+            material: "ice".into(),
+            phi_s: 0.1,
+            n_p: 8555,
+            v0_cm_s: v0,
+            a_over_rp: 0.3,
+            n_con: 100.0,
+            r_p_cm: 4.4e-4,
+            r0_cm: 1e-5,
+        }
+    }
+
+    #[test]
+    fn csv_and_json_round_trip_and_selection() {
+        let dir = tempfile::tempdir().unwrap();
+        let rows = vec![row(60.0), row(600.0)];
+        let p = dir.path().join("d.csv");
+        write_rows_csv(&p, &rows).unwrap();
+        assert_eq!(read_rows(&p).unwrap(), rows);
+        let pj = dir.path().join("d.json");
+        std::fs::write(&pj, serde_json::to_string(&rows).unwrap()).unwrap();
+        assert_eq!(read_rows(&pj).unwrap(), rows);
+        let sel = Selection {
+            v0_min_cm_s: Some(200.0),
+            ..Default::default()
+        };
+        let pts = load_fit_points(&p, &sel).unwrap();
+        assert_eq!(pts.len(), 1);
+        // n_con (r_p/r0)^-2 = 100 / 44^2.
+        assert!((pts[0].n_con_norm - 100.0 / 1936.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_files_name_the_problem() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("empty.csv");
+        std::fs::write(
+            &p,
+            "material,phi_s,n_p,v0_cm_s,a_over_rp,n_con,r_p_cm,r0_cm\n",
+        )
+        .unwrap();
+        assert!(read_rows(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("no data rows"));
+        std::fs::write(&p, "material,phi_s\nice,abc\n").unwrap();
+        assert!(read_rows(&p).unwrap_err().to_string().contains("line 2"));
+        let mut r = row(10.0);
+        r.a_over_rp = 1.5;
+        let e = fit_points(&p, &[r], &Selection::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("row 1") && e.contains("a_over_rp = 1.5") && e.contains("(0, 1]"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,310 @@
+//! The `contact-model` binary: JSON keys with units, CSV tables, figures, and bad input
+//! (clear message naming the value and range, non-zero exit, no panic).
+
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_contact-model"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' not in: {err}");
+    }
+}
+
+/// v0 and contact invert each other through the CLI; keys as issue 5 lists them.
+#[test]
+fn v0_contact_power_law_json() {
+    let v = json(&[
+        "--json",
+        "v0",
+        "--material",
+        "ice",
+        "--phi-s",
+        "0.1",
+        "--a-over-rp",
+        "0.2",
+    ]);
+    let v0 = v["v0_cm_s"].as_f64().unwrap();
+    let c = json(&[
+        "--json",
+        "contact",
+        "--material",
+        "ice",
+        "--phi-s",
+        "0.1",
+        "--v0-cm-s",
+        &v0.to_string(),
+    ]);
+    assert!((c["a_over_rp"].as_f64().unwrap() - 0.2).abs() < 1e-12);
+    assert_eq!(c["saturated"], false);
+    assert!(c["phi_e"].as_f64().is_some() && c["n_con_norm"].as_f64().is_some());
+    let s = json(&[
+        "--json",
+        "contact",
+        "--material",
+        "ice",
+        "--phi-s",
+        "0.1",
+        "--v0-cm-s",
+        "1e5",
+    ]);
+    assert_eq!(s["saturated"], true);
+    assert_eq!(s["a_over_rp"], 1.0);
+    let p = json(&[
+        "--json",
+        "power-law",
+        "--material",
+        "silicate",
+        "--phi-s",
+        "0.3",
+        "--v0-cm-s",
+        "1e-3",
+    ]);
+    assert!(p["a_over_rp"].as_f64().unwrap() > 0.0);
+    let v2 = json(&[
+        "--json",
+        "v0",
+        "--material",
+        "ice",
+        "--phi-s",
+        "0.1",
+        "--a-over-rp",
+        "0.2",
+        "--model",
+        "2",
+    ]);
+    assert!(v2["v0_cm_s"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn curve_csv_and_json() {
+    let out = run(&[
+        "curve",
+        "--material",
+        "ice",
+        "--phi-s",
+        "0.2",
+        "--v0-min",
+        "1",
+        "--v0-max",
+        "1000",
+        "--points",
+        "4",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[0],
+        "v0_cm_s,a_over_rp,phi_e,n_con_norm,saturated,power_law_a_over_rp"
+    );
+    assert_eq!(lines.len(), 5);
+    assert!(lines[4].starts_with("1000,"));
+    let j = json(&[
+        "--json",
+        "curve",
+        "--material",
+        "ice",
+        "--phi-s",
+        "0.2",
+        "--v0-min",
+        "1",
+        "--v0-max",
+        "1000",
+        "--points",
+        "3",
+    ]);
+    assert_eq!(j.as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn synth_fit_figures_mc() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("d.csv");
+    let d = data.to_str().unwrap();
+    assert!(run(&["synth", "--out", d, "--noise-dex", "0"])
+        .status
+        .success());
+    let f = json(&["--json", "fit", "--data", d]);
+    assert!((f["best"].as_f64().unwrap() - 1.5).abs() < 1e-6);
+    assert!(f["sigma2_min"].as_f64().unwrap() < 1e-10);
+    assert!(f["curve"].as_array().unwrap().len() > 100);
+    let f = json(&[
+        "--json", "fit", "--data", d, "--what", "c-con", "--v0-min", "20",
+    ]);
+    assert!((f["best"].as_f64().unwrap() - 0.72).abs() < 1e-6);
+    let svg = dir.path().join("figs");
+    let fig = json(&[
+        "--json",
+        "figures",
+        "--out",
+        svg.to_str().unwrap(),
+        "--data",
+        d,
+    ]);
+    assert_eq!(fig["written"].as_array().unwrap().len(), 5);
+    for name in [
+        "fig4_ice.svg",
+        "fig4_silicate.svg",
+        "fig8_sigma2_c.svg",
+        "fig9_power_law_ice.svg",
+    ] {
+        let text = std::fs::read_to_string(svg.join(name)).unwrap();
+        assert!(text.starts_with("<svg"), "{name}");
+    }
+    let m = json(&[
+        "--json", "mc-error", "--n-par", "100", "--trials", "50", "--seed", "3",
+    ]);
+    assert!(m["mean"].as_f64().is_some() && m["std"].as_f64().is_some());
+    let t = run(&["mc-error", "--table"]);
+    assert!(String::from_utf8(t.stdout).unwrap().contains("10000"));
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    fails_with(
+        &[
+            "v0",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0.8",
+            "--a-over-rp",
+            "0.2",
+        ],
+        &["phi_s = 0.8", "0.7404"],
+    );
+    fails_with(
+        &[
+            "v0",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0",
+            "--a-over-rp",
+            "0.2",
+        ],
+        &["phi_s = 0", "(0, "],
+    );
+    fails_with(
+        &[
+            "v0",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0.1",
+            "--a-over-rp",
+            "1.5",
+        ],
+        &["a_over_rp = 1.5", "(0, 1]"],
+    );
+    fails_with(
+        &[
+            "v0",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0.4",
+            "--a-over-rp",
+            "0.9",
+        ],
+        &["a_over_rp = 0.9", "phi_max"],
+    );
+    fails_with(
+        &[
+            "contact",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0.1",
+            "--v0-cm-s",
+            "-3",
+        ],
+        &["v0_cm_s = -3", "> 0"],
+    );
+    fails_with(
+        &[
+            "contact",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0.1",
+            "--v0-cm-s",
+            "NaN",
+        ],
+        &["v0_cm_s = NaN"],
+    );
+    fails_with(
+        &[
+            "contact",
+            "--material",
+            "ice",
+            "--phi-s",
+            "inf",
+            "--v0-cm-s",
+            "1",
+        ],
+        &["phi_s = inf"],
+    );
+    fails_with(
+        &[
+            "contact",
+            "--material",
+            "unobtainium",
+            "--phi-s",
+            "0.1",
+            "--v0-cm-s",
+            "1",
+        ],
+        &["unobtainium"],
+    );
+    fails_with(
+        &[
+            "v0",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0.1",
+            "--a-over-rp",
+            "0.2",
+            "--model",
+            "3",
+        ],
+        &["3"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("e.csv");
+    let ps = p.to_str().unwrap();
+    std::fs::write(&p, "").unwrap();
+    fails_with(&["fit", "--data", ps], &["no data rows"]);
+    std::fs::write(&p, "material,phi_s,n_p,v0_cm_s,a_over_rp,n_con,r_p_cm,r0_cm\nice,0.1,8555,60,0.3,10,4.4e-4,1e-5\n").unwrap();
+    fails_with(&["fit", "--data", ps], &["at least 2"]);
+    std::fs::write(&p, "material,phi_s,n_p,v0_cm_s,a_over_rp,n_con,r_p_cm,r0_cm\nice,0.1,8555,60,x,10,4.4e-4,1e-5\n").unwrap();
+    fails_with(&["fit", "--data", ps], &["line 2"]);
+    fails_with(
+        &["fit", "--data", "/nonexistent/file.csv"],
+        &["/nonexistent/file.csv"],
+    );
+    let j = dir.path().join("bad.json");
+    std::fs::write(&j, "[{\"material\": \"ice\"}]").unwrap();
+    fails_with(&["fit", "--data", j.to_str().unwrap()], &["malformed JSON"]);
+}
