@@ -29,6 +29,51 @@ struct Cli {
 enum Command {
     /// Collide two copies of a pebble (the second randomly rotated) and measure the contact.
     Run(RunArgs),
+    /// Write a synthetic test pebble (FCC lattice sites with vacancies, carved to a sphere; for
+    /// tests and benchmarks, not a paper pebble: use aggregate-gen for those).
+    TestPebble(TestPebbleArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct TestPebbleArgs {
+    /// Carving radius in units of r0.
+    #[arg(long)]
+    radius_r0: f64,
+    /// Fraction of FCC sites kept (filling factor ~ 0.74 x keep; > 0.2 for one body).
+    #[arg(long, default_value_t = 0.3)]
+    keep: f64,
+    /// Seed of the vacancies.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output aggregate file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn test_pebble(args: &TestPebbleArgs) -> Result<(), CollisionError> {
+    if !(args.radius_r0.is_finite() && args.radius_r0 >= 1.0 && args.radius_r0 <= 200.0) {
+        return Err(CollisionError::BadParameter {
+            name: "radius_r0",
+            value: args.radius_r0.to_string(),
+            allowed: "in [1, 200]",
+        });
+    }
+    if !(args.keep.is_finite() && args.keep > 0.2 && args.keep <= 1.0) {
+        return Err(CollisionError::BadParameter {
+            name: "keep",
+            value: args.keep.to_string(),
+            allowed: "in (0.2, 1] (above the FCC site percolation threshold)",
+        });
+    }
+    let p = collision_sim::testing::lattice_pebble(args.radius_r0, args.keep, args.seed);
+    p.write(&args.out)?;
+    log(&format!(
+        "wrote {} ({} monomers, {} contacts)",
+        args.out.display(),
+        p.monomers(),
+        p.contacts.len()
+    ));
+    Ok(())
 }
 
 #[derive(clap::Args, Debug)]
@@ -92,14 +137,16 @@ struct RunArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Run(args) => match run(&args) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        },
+    let result = match cli.command {
+        Command::Run(args) => run(&args),
+        Command::TestPebble(args) => test_pebble(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 

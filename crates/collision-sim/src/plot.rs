@@ -47,13 +47,13 @@ pub fn fig3_svg(
             .draw_series(
                 positions_cm
                     .iter()
-                    .map(|p| Circle::new((p.y * um, p.z * um), 1, MONOMER_BLUE.mix(0.35).filled())),
+                    .map(|p| Circle::new((p.y * um, p.z * um), 2, MONOMER_BLUE.mix(0.45).filled())),
             )
             .map_err(|e| e.to_string())?;
         chart
             .draw_series(points.iter().map(|c| {
                 let p = c.position_cm;
-                Circle::new((p.y * um, p.z * um), 2, CONTACT_ORANGE.filled())
+                Circle::new((p.y * um, p.z * um), 3, CONTACT_ORANGE.filled())
             }))
             .map_err(|e| e.to_string())?
             .label(format!("contact points (N_con = {})", points.len()))

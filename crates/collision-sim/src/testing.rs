@@ -92,7 +92,7 @@ pub fn lattice_pebble(radius_r0: f64, keep: f64, seed: u64) -> Aggregate {
         DVec3::new(0.5, 0.0, 0.5),
         DVec3::new(0.0, 0.5, 0.5),
     ];
-    let mut rng = Pcg64::new(seed as u128, 0x1a77_1ce);
+    let mut rng = Pcg64::new(seed as u128, 0x01a7_71ce);
     let mut sites = Vec::new();
     for ix in -kmax..=kmax {
         for iy in -kmax..=kmax {
