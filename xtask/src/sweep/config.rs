@@ -88,6 +88,8 @@ struct RawPebbles {
     compression_strain_rate: Spanned<f64>,
     #[serde(default = "default_true")]
     chain_compression: bool,
+    #[serde(default)]
+    dt_over_tc: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -178,6 +180,9 @@ pub struct PebbleConfig {
     /// Compress to each phi_s in turn from the previous one (one pass to the largest phi_s)
     /// instead of from the BCCA each time.
     pub chain_compression: bool,
+    /// Time step of compression and relaxation (fraction of t_c); `None`: aggregate-gen's
+    /// default.
+    pub dt_over_tc: Option<f64>,
 }
 
 /// How each collision is run.
@@ -429,6 +434,7 @@ impl Validator<'_> {
                 "pebbles.compression_strain_rate",
             )?,
             chain_compression: p.chain_compression,
+            dt_over_tc: self.opt_positive(&p.dt_over_tc, "pebbles.dt_over_tc")?,
         };
 
         let c = &raw.collision;

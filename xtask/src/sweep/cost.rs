@@ -17,6 +17,9 @@ pub const CONFIRM_MONOMER_STEPS: f64 = 1e10;
 /// Default when the engine cannot be measured, monomer-steps per second.
 pub const FALLBACK_MSPS: f64 = 2e6;
 
+/// Preparation time step assumed when the config leaves it to aggregate-gen.
+pub const PREP_DT_OVER_TC: f64 = 0.05;
+
 /// The estimate for one invocation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostEstimate {
@@ -68,7 +71,8 @@ pub fn compression_monomer_steps(cfg: &SweepConfig, phi_from: f64, phi_to: f64) 
         return 0.0;
     }
     let t_over_tc = (phi_to / phi_from).ln() / 3.0 / cfg.pebbles.compression_strain_rate;
-    cfg.pebbles.cell_monomers as f64 * t_over_tc / cfg.collision.dt_over_tc
+    let dt = cfg.pebbles.dt_over_tc.unwrap_or(PREP_DT_OVER_TC);
+    cfg.pebbles.cell_monomers as f64 * t_over_tc / dt
 }
 
 /// The estimate for compressing, per material, the chain up to the given phi_s (materials
