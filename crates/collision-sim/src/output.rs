@@ -1,9 +1,10 @@
 //! Per-run output folder: summary.json, connections.csv, contact_points.csv, fig3.svg and
 //! optional VTK snapshots (`snapshot_*.vtp` + `snapshots.pvd`).
 //!
-//! Everything is written into a hidden staging folder next to the target and renamed into place
-//! at the end, so a folder either holds a complete run or nothing new. `summary.json` marks a
-//! finished run: such a folder is left alone unless `force` is set.
+//! Everything is written into a hidden staging folder next to the target first. A new folder is
+//! then renamed into place as a whole; in an existing folder (which may hold other files, e.g.
+//! a sweep point's) only this crate's files are replaced, each by a rename, `summary.json` last.
+//! `summary.json` marks a finished run: such a folder is left alone unless `force` is set.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -133,30 +134,53 @@ pub fn write_outputs(out: &CollisionOutput, dir: &Path, opts: &OutputOptions) ->
     summary.push(b'\n');
     write(SUMMARY_FILE, &summary)?;
 
-    // Swap the staging folder into place.
-    let old = if dir.exists() {
-        let aside = tempfile::Builder::new()
-            .prefix(".collision-sim-old-")
-            .tempdir_in(&parent)
-            .map_err(|e| CollisionError::io(&parent, e))?;
-        let aside_path = aside.path().join("run");
-        std::fs::rename(dir, &aside_path).map_err(|e| CollisionError::io(dir, e))?;
-        Some(aside)
-    } else {
-        None
-    };
-    let staged = staging.keep();
-    if let Err(e) = std::fs::rename(&staged, dir) {
-        // Put the old run back and drop the staging folder.
-        if let Some(aside) = &old {
-            let _ = std::fs::rename(aside.path().join("run"), dir);
+    if !dir.exists() {
+        // A new folder: rename the whole staging folder into place (atomic).
+        let staged = staging.keep();
+        if let Err(e) = std::fs::rename(&staged, dir) {
+            let _ = std::fs::remove_dir_all(&staged);
+            return Err(CollisionError::io(dir, e));
         }
-        let _ = std::fs::remove_dir_all(&staged);
-        return Err(CollisionError::io(dir, e));
+        return Ok(());
     }
-    drop(old); // removes the replaced run
+    // An existing folder (possibly holding other tools' files, e.g. a sweep point): replace
+    // only this crate's files, each by an atomic rename, with summary.json removed first and
+    // renamed in last, so the folder never looks finished with a mix of old and new files.
+    let remove_if_there = |name: &str| match std::fs::remove_file(dir.join(name)) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(CollisionError::io(dir.join(name), e)),
+    };
+    remove_if_there(SUMMARY_FILE)?;
+    let staged: Vec<String> = std::fs::read_dir(st)
+        .map_err(|e| CollisionError::io(st, e))?
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    for name in OUR_FILES {
+        if !staged.iter().any(|s| s == name) {
+            remove_if_there(name)?;
+        }
+    }
+    for name in staged.iter().filter(|n| *n != SUMMARY_FILE) {
+        std::fs::rename(st.join(name), dir.join(name))
+            .map_err(|e| CollisionError::io(dir.join(name), e))?;
+    }
+    std::fs::rename(st.join(SUMMARY_FILE), dir.join(SUMMARY_FILE))
+        .map_err(|e| CollisionError::io(dir.join(SUMMARY_FILE), e))?;
     Ok(())
 }
+
+/// Every file this crate may write into a run folder.
+const OUR_FILES: [&str; 8] = [
+    SUMMARY_FILE,
+    "connections.csv",
+    "contact_points.csv",
+    "fig3.svg",
+    "snapshot_first.vtp",
+    "snapshot_max_compression.vtp",
+    "snapshot_last.vtp",
+    "snapshots.pvd",
+];
 
 fn csv_bytes<T: serde::Serialize>(rows: &[T], dir: &Path) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -280,8 +304,14 @@ mod tests {
             vtk: false,
             figure: false,
         };
+        std::fs::write(dir.join("other-tool.txt"), b"keep me").unwrap();
         write_outputs(&out, &dir, &opts).unwrap();
         assert!(!dir.join("fig3.svg").exists() && dir.join("summary.json").is_file());
+        assert!(!dir.join("snapshot_last.vtp").exists());
+        assert_eq!(
+            std::fs::read(dir.join("other-tool.txt")).unwrap(),
+            b"keep me"
+        );
         let names: Vec<String> = std::fs::read_dir(dir.parent().unwrap())
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

@@ -193,6 +193,9 @@ pub struct CollisionResult {
     /// The paper's measurements on the final state (a_cm, r_p_cm, a_over_rp, n_con, ...).
     #[serde(flatten)]
     pub measurements: Measurements,
+    /// Filling factor implied by the initial pebble, N_p (r0/r_p)^3 (paper Sect. 4.1.1 uses
+    /// r_p = (N_p/phi_s)^(1/3) r0 as a check).
+    pub phi_from_rp: f64,
     /// The numbers the outcome was decided on.
     pub outcome_detail: OutcomeReport,
     /// Steps taken.
@@ -432,6 +435,7 @@ impl CollisionRun {
             code_version: code_version(),
             outcome: outcome_detail.outcome,
             stop_reason,
+            phi_from_rp: n_a as f64 * (self.constants.r0_cm / self.r_p_cm).powi(3),
             measurements,
             outcome_detail,
             steps: step,
