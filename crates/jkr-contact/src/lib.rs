@@ -28,6 +28,7 @@
 //! assert!(engine.ledger().relative_error_since(&start) < 1e-12);
 //! ```
 
+pub mod bench;
 pub mod engine;
 pub mod jkr;
 mod ledger;

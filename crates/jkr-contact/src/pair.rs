@@ -138,46 +138,39 @@ impl ContactState {
 
     /// The irreversible pointer corrections of physics.md §1.6 (Seizinger order: sliding,
     /// rolling, twisting). Each spring stretched past its critical value is reset to exactly
-    /// that value. Returns the energy dissipated per channel, defined as the exact drop of the
-    /// stored spring energy caused by each correction (this includes the tiny second-order
-    /// cross-talk of a sliding correction on the rolling spring and vice versa), so that the
-    /// ledger balances to rounding; to first order it is k * crit * excess as in §1.6.
+    /// that value. Returns the energy dissipated per channel, k * crit * (|stretch| - crit)
+    /// (physics.md §1.6). This is the continuum friction work; the stored-energy drop of the
+    /// reset is larger by 1/2 k (excess)^2, but with the forces evaluated after the reset
+    /// (as here) the kicks do exactly that much less work on the spring, so the ledger
+    /// balances to second order in the per-step excess (docs/physics-notes.md).
     pub fn apply_plastic_corrections(&mut self, c: &MaterialConstants, e: DVec3) -> Dissipation {
         let mut out = Dissipation::default();
         let zeta = self.sliding_cm(c, e);
         let zeta_len = zeta.length();
         if zeta_len > c.xi_s_crit_cm {
-            let before = self.sliding_rolling_energy(c, e);
             let dz = (1.0 - c.xi_s_crit_cm / zeta_len) * zeta;
             let h = 0.5 / c.r0_cm;
             self.n_i = (self.n_i - alpha(self.n_i, dz) * h * dz).normalize();
             self.n_j = (self.n_j + alpha(self.n_j, dz) * h * dz).normalize();
-            out.sliding_erg = before - self.sliding_rolling_energy(c, e);
+            out.sliding_erg = c.k_s_dyn_cm * c.xi_s_crit_cm * (zeta_len - c.xi_s_crit_cm);
         }
         let xi = self.rolling_cm(c);
         let xi_len = xi.length();
         if xi_len > c.xi_crit_cm {
-            let before = self.sliding_rolling_energy(c, e);
             let dx = (1.0 - c.xi_crit_cm / xi_len) * xi;
             let h = 0.5 / c.r_reduced_cm;
             self.n_i = (self.n_i - alpha(self.n_i, dx) * h * dx).normalize();
             self.n_j = (self.n_j - alpha(self.n_j, dx) * h * dx).normalize();
-            out.rolling_erg = before - self.sliding_rolling_energy(c, e);
+            out.rolling_erg = c.k_r_dyn_cm * c.xi_crit_cm * (xi_len - c.xi_crit_cm);
         }
         // Test |phi| (Seizinger tests only the positive side; physics.md §1.6).
         let phi_abs = self.twist_rad.abs();
         if phi_abs > c.phi_t_crit_rad {
             let crit = c.phi_t_crit_rad;
-            out.twisting_erg = 0.5 * c.k_t_erg * (phi_abs * phi_abs - crit * crit);
+            out.twisting_erg = c.k_t_erg * crit * (phi_abs - crit);
             self.twist_rad = crit.copysign(self.twist_rad);
         }
         out
-    }
-
-    #[inline]
-    fn sliding_rolling_energy(&self, c: &MaterialConstants, e: DVec3) -> f64 {
-        0.5 * c.k_s_dyn_cm * self.sliding_cm(c, e).length_squared()
-            + 0.5 * c.k_r_dyn_cm * self.rolling_cm(c).length_squared()
     }
 
     /// Force on i and torques on i and j from the sliding, rolling and twisting springs
@@ -445,7 +438,11 @@ mod tests {
             let d = s.apply_plastic_corrections(&c, e);
             assert_eq!(s.twist_rad, sign * c.phi_t_crit_rad);
             let u1 = s.spring_energies(&c, e).twisting_erg;
-            assert!(((u0 - u1) - d.twisting_erg).abs() <= 1e-15 * u0);
+            // Dissipated k phi_c excess; the drop exceeds it by 1/2 k excess^2.
+            let excess = 0.01 * c.phi_t_crit_rad;
+            assert!((d.twisting_erg - c.k_t_erg * c.phi_t_crit_rad * excess).abs() <= 1e-12 * u0);
+            let second = 0.5 * c.k_t_erg * excess * excess;
+            assert!(((u0 - u1) - d.twisting_erg - second).abs() <= 1e-12 * u0);
         }
         // Rolling: tilt both pointers so |xi| is at (or a hair under) xi_crit.
         let mut s = ContactState::fresh(e);
@@ -467,7 +464,7 @@ mod tests {
         assert_eq!(d, Dissipation::default());
         assert_eq!(t, before);
         assert_eq!(t.spring_energies(&c, e).total_erg(), w0);
-        // 10 % past critical: dissipation = drop, close to k_r xi_c (|xi| - xi_c).
+        // 10 % past critical: k_r xi_c (|xi| - xi_c), the drop minus 1/2 k_r (|xi| - xi_c)^2.
         let a2 = (1.1 * c.xi_crit_cm / (2.0 * c.r_reduced_cm)).asin();
         let mut u = ContactState {
             n_i: DQuat::from_rotation_z(a2) * e,
@@ -477,11 +474,19 @@ mod tests {
         let w0 = u.spring_energies(&c, e).total_erg();
         let d = u.apply_plastic_corrections(&c, e);
         let w1 = u.spring_energies(&c, e).total_erg();
-        assert!(((w0 - w1) - (d.rolling_erg + d.sliding_erg)).abs() < 1e-14 * w0);
+        let excess = 0.1 * c.xi_crit_cm;
+        let second = 0.5 * c.k_r_dyn_cm * excess * excess;
+        assert!(
+            ((w0 - w1) - d.rolling_erg - second).abs() < 1e-4 * w0,
+            "{} {} {}",
+            w0 - w1,
+            d.rolling_erg,
+            second
+        );
         let after = (u.rolling_cm(&c).length() - c.xi_crit_cm) / c.xi_crit_cm;
         assert!(after.abs() < 1e-5, "{after}");
-        let first_order = c.k_r_dyn_cm * c.xi_crit_cm * 0.1 * c.xi_crit_cm;
-        assert!(((d.rolling_erg - first_order) / first_order).abs() < 0.06);
+        let first_order = c.k_r_dyn_cm * c.xi_crit_cm * excess;
+        assert!(((d.rolling_erg - first_order) / first_order).abs() < 1e-6);
         assert!(d.sliding_erg == 0.0);
     }
 
@@ -493,7 +498,7 @@ mod tests {
     #[test]
     fn quarter_turn_rolling_dissipates_e_roll() {
         let c = Material::ice().constants().unwrap();
-        let steps = 200_000;
+        let steps = 20_000;
         let d_alpha = std::f64::consts::FRAC_PI_2 / steps as f64;
         // Centre of i relative to fixed j at orbit angle alpha: 2 r0 (cos a, sin a, 0).
         let e_at = |a: f64| -DVec3::new(a.cos(), a.sin(), 0.0);
@@ -508,9 +513,8 @@ mod tests {
             diss.sliding_erg += d.sliding_erg;
             diss.twisting_erg += d.twisting_erg;
         }
-        // Discretisation: each step overshoots the critical stretch by the increment D and
-        // dissipates 1/2 k ((xi_c + D)^2 - xi_c^2) = k xi_c D (1 + D / (2 xi_c)); with
-        // D = r0 dalpha = xi_c / 100 here that is a +0.05 % bias, hence the 1e-3 tolerance.
+        // Each step overshoots the critical stretch by D = r0 dalpha and books k xi_c D, so
+        // the sum is exact up to rounding and the sub-critical start; tolerance 1e-4.
         let expected = c.e_roll_erg - c.k_r_dyn_cm * c.xi_crit_cm * c.xi_crit_cm;
         let rel = (diss.rolling_erg - expected) / expected;
         assert!(
@@ -532,7 +536,7 @@ mod tests {
         let e = DVec3::X;
         let mut s = ContactState::fresh(e);
         let path = std::f64::consts::FRAC_PI_2 * c.r0_cm;
-        let steps = 200_000;
+        let steps = 20_000;
         // |d zeta| = 2 r0 d theta for a common rotation d theta of both pointers.
         let step_rot = DQuat::from_rotation_z(path / (2.0 * c.r0_cm) / steps as f64);
         let mut diss = Dissipation::default();
@@ -561,7 +565,7 @@ mod tests {
         let c = Material::ice().constants().unwrap();
         let e = DVec3::Z;
         let mut s = ContactState::fresh(e);
-        let steps = 200_000;
+        let steps = 20_000;
         let dphi = -std::f64::consts::FRAC_PI_2 / steps as f64;
         let rot = DQuat::from_axis_angle(e, dphi);
         let mut diss = Dissipation::default();

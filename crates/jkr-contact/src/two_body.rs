@@ -60,22 +60,31 @@ pub struct PairCollisionResult {
     pub ledger_initial: EnergyLedger,
     /// Ledger at the end.
     pub ledger: EnergyLedger,
-    /// Relative error of the conserved ledger total.
+    /// |change of the conserved ledger total| / max(ledger scale at start and end, E_break).
     pub relative_energy_error: f64,
 }
 
 /// Validates the collision parameters (named errors, no panics).
 fn check(p: &PairCollision) -> Result<(), EngineError> {
     if !(p.v_rel_cm_s.is_finite() && p.v_rel_cm_s > 0.0) {
-        return Err(EngineError::NonFinite {
-            what: "v_rel_cm_s (must be finite and > 0)",
-            index: 0,
+        return Err(EngineError::Parameter {
+            name: "v_rel_cm_s",
+            value: p.v_rel_cm_s,
+            allowed: "finite and > 0",
         });
     }
     if !(p.impact_parameter_over_r0.is_finite() && p.impact_parameter_over_r0 >= 0.0) {
-        return Err(EngineError::NonFinite {
-            what: "impact_parameter_over_r0 (must be finite and >= 0)",
-            index: 0,
+        return Err(EngineError::Parameter {
+            name: "impact_parameter_over_r0",
+            value: p.impact_parameter_over_r0,
+            allowed: "finite and >= 0",
+        });
+    }
+    if !(p.dt_over_tc.is_finite() && p.dt_over_tc > 0.0) {
+        return Err(EngineError::Parameter {
+            name: "dt_over_tc",
+            value: p.dt_over_tc,
+            allowed: "(0, 0.5]",
         });
     }
     Ok(())
@@ -152,7 +161,13 @@ pub fn run_pair_collision(
         v_rel_after_cm_s: (vel[1] - vel[0]).length(),
         steps: engine.steps(),
         time_s: engine.time_s(),
-        relative_energy_error: ledger.relative_error_since(&ledger_initial),
+        // The pair's energies can pass near zero (turning points); measure against the larger
+        // of the ledger scale and E_break, the depth of the bonded well.
+        relative_energy_error: (ledger.total_erg() - ledger_initial.total_erg()).abs()
+            / ledger_initial
+                .scale_erg()
+                .max(ledger.scale_erg())
+                .max(c.e_break_erg),
         ledger_initial,
         ledger,
     })

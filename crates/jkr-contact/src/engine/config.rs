@@ -196,6 +196,16 @@ pub enum EngineError {
         /// Requested rate.
         rate_cm_s: f64,
     },
+    /// Any other parameter out of range.
+    #[error("{name} = {value} is out of range: allowed {allowed}")]
+    Parameter {
+        /// Parameter name with its unit.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// Allowed range.
+        allowed: &'static str,
+    },
     /// A periodic-box operation on an open system.
     #[error("the engine has open boundaries: set_box_side needs Boundary::Periodic")]
     NotPeriodic,

@@ -1,0 +1,205 @@
+//! Engine throughput benchmark on a loosely connected random aggregate (`jkr-contact bench`).
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use glam::DVec3;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+use crate::engine::{Boundary, Engine, EngineConfig, EngineError};
+use crate::Material;
+
+/// A seeded random particle-cluster aggregate: each new monomer is attached at the equilibrium
+/// distance 2 r0 - delta_0 to a parent, mostly the previous monomer (a random walk) and with
+/// probability `branch_probability` a random earlier one (branches). Candidates overlapping any
+/// other monomer deeper than delta = 0 are redrawn, so the contact graph is a tree plus a few
+/// accidental touches. Monomers get random velocities of rms `v_rms_cm_s` per component.
+pub fn random_aggregate(
+    material: &Material,
+    n: usize,
+    seed: u64,
+    branch_probability: f64,
+    v_rms_cm_s: f64,
+) -> Result<(Vec<DVec3>, Vec<DVec3>), EngineError> {
+    let c = material.constants()?;
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let bond = 2.0 * c.r0_cm - c.delta_0_cm;
+    let cell = 2.0 * c.r0_cm;
+    let key = |p: DVec3| {
+        let q = (p / cell).floor();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+    let mut pos: Vec<DVec3> = Vec::with_capacity(n);
+    if n > 0 {
+        pos.push(DVec3::ZERO);
+        grid.entry(key(DVec3::ZERO)).or_default().push(0);
+    }
+    while pos.len() < n {
+        let parent = if rng.random::<f64>() < branch_probability {
+            rng.random_range(0..pos.len())
+        } else {
+            pos.len() - 1
+        };
+        for _ in 0..64 {
+            let z: f64 = rng.random_range(-1.0..1.0);
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let s = (1.0 - z * z).sqrt();
+            let cand = pos[parent] + bond * DVec3::new(s * phi.cos(), s * phi.sin(), z);
+            let (kx, ky, kz) = key(cand);
+            let mut ok = true;
+            'search: for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                            for &m in list {
+                                if m != parent && (pos[m] - cand).length() < 2.0 * c.r0_cm {
+                                    ok = false;
+                                    break 'search;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            if ok {
+                grid.entry(key(cand)).or_default().push(pos.len());
+                pos.push(cand);
+                break;
+            }
+        }
+    }
+    let vel = (0..n)
+        .map(|_| {
+            let g = |rng: &mut Pcg64| {
+                // Sum of 3 uniforms: roughly normal, unit variance.
+                (rng.random::<f64>() + rng.random::<f64>() + rng.random::<f64>() - 1.5) * 2.0
+            };
+            DVec3::new(g(&mut rng), g(&mut rng), g(&mut rng)) * v_rms_cm_s
+        })
+        .collect();
+    Ok((pos, vel))
+}
+
+/// One thread count's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchRun {
+    /// rayon threads.
+    pub threads: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Wall time of the timed steps (s).
+    pub wall_s: f64,
+    /// Monomers x steps per second.
+    pub monomer_steps_per_s: f64,
+    /// Contacts x steps per second (contact updates).
+    pub contact_updates_per_s: f64,
+    /// Pair-list entries (contacts + candidates) x steps per second.
+    pub pair_updates_per_s: f64,
+    /// Pair-list rebuilds during the timed steps.
+    pub rebuilds: u64,
+    /// Mean contacts per step.
+    pub mean_contacts: f64,
+    /// Relative ledger error over the timed steps.
+    pub ledger_relative_error: f64,
+}
+
+/// The whole benchmark.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchReport {
+    /// Material name.
+    pub material: String,
+    /// Monomers.
+    pub monomers: usize,
+    /// Contacts at the start.
+    pub contacts_initial: usize,
+    /// dt / t_c.
+    pub dt_over_tc: f64,
+    /// Seed of the aggregate.
+    pub seed: u64,
+    /// One entry per thread count.
+    pub runs: Vec<BenchRun>,
+    /// True when every thread count gave bit-identical final positions.
+    pub bit_identical: bool,
+}
+
+/// Times `steps` engine steps on a `monomers`-monomer random aggregate for each thread count.
+pub fn run_bench(
+    material: &Material,
+    monomers: usize,
+    steps: u64,
+    threads: &[usize],
+    seed: u64,
+) -> Result<BenchReport, EngineError> {
+    let c = material.constants()?;
+    let (pos, vel) = random_aggregate(material, monomers, seed, 0.05, 100.0)?;
+    let config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+    let mut runs = Vec::new();
+    let mut finals: Vec<Vec<DVec3>> = Vec::new();
+    let mut contacts_initial = 0;
+    for &t in threads {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(t.max(1))
+            .build()
+            .map_err(|_| EngineError::Parameter {
+                name: "threads",
+                value: t as f64,
+                allowed: "a thread count the system can start",
+            })?;
+        let (run, fin) = pool.install(|| -> Result<(BenchRun, Vec<DVec3>), EngineError> {
+            let n = pos.len();
+            let mut e = Engine::new(
+                material,
+                pos.clone(),
+                vel.clone(),
+                vec![DVec3::ZERO; n],
+                vec![],
+                config,
+            )?;
+            contacts_initial = e.contact_count();
+            // Warm-up (first touches, buffers at capacity).
+            e.run(10);
+            let l0 = e.ledger();
+            let r0 = e.pair_list_rebuilds();
+            let mut contact_sum = 0u64;
+            let mut pair_sum = 0u64;
+            let t0 = Instant::now();
+            let chunk = 10u64;
+            let mut done = 0;
+            while done < steps {
+                let k = chunk.min(steps - done);
+                e.run(k);
+                done += k;
+                contact_sum += k * e.contact_count() as u64;
+                pair_sum += k * e.pair_list_len() as u64;
+            }
+            let wall = t0.elapsed().as_secs_f64().max(1e-9);
+            let run = BenchRun {
+                threads: t,
+                steps,
+                wall_s: wall,
+                monomer_steps_per_s: (n as f64 * steps as f64) / wall,
+                contact_updates_per_s: contact_sum as f64 / wall,
+                pair_updates_per_s: pair_sum as f64 / wall,
+                rebuilds: e.pair_list_rebuilds() - r0,
+                mean_contacts: contact_sum as f64 / steps.max(1) as f64,
+                ledger_relative_error: e.ledger().relative_error_since(&l0),
+            };
+            Ok((run, e.positions().to_vec()))
+        })?;
+        runs.push(run);
+        finals.push(fin);
+    }
+    let bit_identical = finals.windows(2).all(|w| w[0] == w[1]);
+    Ok(BenchReport {
+        material: material.name.clone(),
+        monomers,
+        contacts_initial,
+        dt_over_tc: crate::engine::DEFAULT_DT_OVER_TC,
+        seed,
+        runs,
+        bit_identical,
+    })
+}

@@ -1,0 +1,154 @@
+//! `jkr-contact`: print material constants, run a two-monomer collision, benchmark the engine.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use jkr_contact::two_body::{run_pair_collision, PairCollision};
+use jkr_contact::Material;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "jkr-contact",
+    version,
+    about = "JKR monomer contact physics and particle engine"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print every derived constant of a material (unit in each key).
+    Constants {
+        /// `ice`, `silicate` or the path of a material JSON file.
+        #[arg(long)]
+        material: String,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Collide two monomers (head-on unless an impact parameter is given).
+    Pair {
+        /// `ice`, `silicate` or the path of a material JSON file.
+        #[arg(long)]
+        material: String,
+        /// Relative approach speed (cm/s), > 0.
+        #[arg(long)]
+        v_rel_cm_s: f64,
+        /// Normal damping coefficient k_n >= 0.
+        #[arg(long, default_value_t = 0.0)]
+        k_n: f64,
+        /// Time step in units of t_c.
+        #[arg(long, default_value_t = jkr_contact::engine::DEFAULT_DT_OVER_TC)]
+        dt_over_tc: f64,
+        /// Centre offset perpendicular to the approach, in units of r0.
+        #[arg(long, default_value_t = 0.0)]
+        impact_parameter_over_r0: f64,
+        /// Print JSON (the only format).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Time the engine on a random loosely connected aggregate.
+    Bench {
+        /// Number of monomers.
+        #[arg(long, default_value_t = 16_000)]
+        monomers: usize,
+        /// Timed steps per thread count.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Comma-separated rayon thread counts.
+        #[arg(long, default_value = "1,2", value_delimiter = ',')]
+        threads: Vec<usize>,
+        /// `ice`, `silicate` or a material JSON file.
+        #[arg(long, default_value = "ice")]
+        material: String,
+        /// Aggregate seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli.command) {
+        Ok(text) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
+    match cmd {
+        Command::Constants { material, json } => {
+            let c = Material::from_name_or_file(&material)?.constants()?;
+            let value = serde_json::to_value(&c)?;
+            if json {
+                return Ok(serde_json::to_string_pretty(&value)?);
+            }
+            let mut out = String::new();
+            if let serde_json::Value::Object(map) = value {
+                for (k, v) in map {
+                    out.push_str(&format!("{k:<28} {v}\n"));
+                }
+            }
+            Ok(out.trim_end().to_string())
+        }
+        Command::Pair {
+            material,
+            v_rel_cm_s,
+            k_n,
+            dt_over_tc,
+            impact_parameter_over_r0,
+            json: _,
+        } => {
+            let m = Material::from_name_or_file(&material)?;
+            let r = run_pair_collision(
+                &m,
+                PairCollision {
+                    v_rel_cm_s,
+                    k_n,
+                    dt_over_tc,
+                    impact_parameter_over_r0,
+                },
+            )?;
+            Ok(serde_json::to_string_pretty(&r)?)
+        }
+        Command::Bench {
+            monomers,
+            steps,
+            threads,
+            material,
+            seed,
+            json,
+        } => {
+            let m = Material::from_name_or_file(&material)?;
+            if threads.is_empty() || threads.contains(&0) {
+                return Err("--threads: allowed a comma-separated list of counts >= 1".into());
+            }
+            let r = jkr_contact::bench::run_bench(&m, monomers, steps, &threads, seed)?;
+            if json {
+                return Ok(serde_json::to_string_pretty(&r)?);
+            }
+            let mut out = format!(
+                "{} monomers ({}), {} contacts, dt = {} t_c, bit-identical across threads: {}\n",
+                r.monomers, r.material, r.contacts_initial, r.dt_over_tc, r.bit_identical
+            );
+            for run in &r.runs {
+                out.push_str(&format!(
+                    "threads {}: {:.3e} monomer-steps/s, {:.3e} contact-updates/s, {} steps in {:.2} s\n",
+                    run.threads, run.monomer_steps_per_s, run.contact_updates_per_s, run.steps, run.wall_s
+                ));
+            }
+            Ok(out.trim_end().to_string())
+        }
+    }
+}
