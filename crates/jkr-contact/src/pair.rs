@@ -39,7 +39,7 @@ pub fn contact_radius_ratio(delta_over_delta0: f64) -> f64 {
 #[inline]
 fn contact_radius_sqrt(d: f64) -> f64 {
     // NaN and anything at or below the branch end map to the break point.
-    if !(d > DELTA_NORM_BREAK) {
+    if d.is_nan() || d <= DELTA_NORM_BREAK {
         return Y_BREAK;
     }
     if d == f64::INFINITY {
@@ -56,7 +56,7 @@ fn contact_radius_sqrt(d: f64) -> f64 {
             break;
         }
         let y_new = y - g / gp;
-        if !(y_new < y) {
+        if y_new.partial_cmp(&y) != Some(std::cmp::Ordering::Less) {
             break;
         }
         y = y_new;

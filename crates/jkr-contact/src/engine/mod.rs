@@ -266,7 +266,7 @@ impl Engine {
             // Wrap into [0, L) and re-express the records' shifts (x_new = x + w L).
             for k in 0..n {
                 let mut w = [0i32; 3];
-                for a in 0..3 {
+                for (a, wa) in w.iter_mut().enumerate() {
                     let f = (engine.pos[k][a] / side_cm).floor();
                     if f != 0.0 {
                         engine.pos[k][a] -= f * side_cm;
@@ -277,7 +277,7 @@ impl Engine {
                         if engine.pos[k][a] < 0.0 {
                             engine.pos[k][a] = 0.0;
                         }
-                        w[a] = -(f as i32);
+                        *wa = -(f as i32);
                     }
                 }
                 engine.scratch[k].wrap = [w[0] as i8, w[1] as i8, w[2] as i8];
@@ -353,7 +353,7 @@ impl Engine {
     fn insert_contacts(&mut self, records: &[ContactRecord]) -> Result<(), EngineError> {
         for r in records {
             let delta = 2.0 * self.c.r0_cm - self.separation(r.i, r.j, r.shift).length();
-            if !(delta >= -self.c.delta_c_cm) {
+            if delta.is_nan() || delta < -self.c.delta_c_cm {
                 return Err(EngineError::ContactTooFar {
                     i: r.i,
                     j: r.j,
@@ -611,10 +611,7 @@ impl Engine {
             rate_cm_s: self.rate_cm_s,
         };
         // First half kick, drift, rotation of this step, wraps.
-        let body = |(((x, v), w), (l, s)): (
-            ((&mut DVec3, &mut DVec3), &mut DVec3),
-            (&Load, &mut Scratch),
-        )| { p.first_half(x, v, w, l, s) };
+        let body = |(((x, v), w), (l, s)): FirstHalfItem| p.first_half(x, v, w, l, s);
         if self.parallel_particles() {
             self.pos
                 .par_iter_mut()
@@ -998,6 +995,12 @@ fn det_sum<T: Sync>(
     }
     sums.iter().sum()
 }
+
+/// The zipped per-monomer items of the first half kick.
+type FirstHalfItem<'a> = (
+    ((&'a mut DVec3, &'a mut DVec3), &'a mut DVec3),
+    (&'a Load, &'a mut Scratch),
+);
 
 /// Parameters of the per-monomer half kicks.
 struct KickDrift {

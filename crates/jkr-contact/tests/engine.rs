@@ -1,0 +1,404 @@
+//! Engine validation: determinism across thread counts, bit-identical restart, conservation
+//! on random clusters (proptest), periodic boxes (wrapping, moving images, boundary work),
+//! virial pressure, bad input.
+
+use glam::DVec3;
+use jkr_contact::bench::random_aggregate;
+use jkr_contact::engine::{EngineError, MAX_DT_OVER_TC};
+use jkr_contact::{Boundary, ContactRecord, Engine, EngineConfig, Material};
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+
+fn spins(n: usize, seed: u64, w_rad_s: f64) -> Vec<DVec3> {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ) * w_rad_s
+        })
+        .collect()
+}
+
+fn cluster(m: &Material, n: usize, seed: u64, v_cm_s: f64, k_n: f64) -> Engine {
+    let c = m.constants().unwrap();
+    let (pos, vel) = random_aggregate(m, n, seed, 0.3, v_cm_s).unwrap();
+    let w = spins(n, seed + 1, v_cm_s / c.r0_cm);
+    Engine::new(
+        m,
+        pos,
+        vel,
+        w,
+        vec![],
+        EngineConfig::with_default_dt(&c, k_n, Boundary::Open),
+    )
+    .unwrap()
+}
+
+fn momentum(e: &Engine) -> DVec3 {
+    e.velocities().iter().copied().sum::<DVec3>() * e.constants().m0_g
+}
+
+/// Issue 2 §3: the same run with 1 and 2 rayon threads gives bit-identical positions (and
+/// everything else). 3000 monomers so that the parallel code paths are taken.
+#[test]
+fn one_and_two_threads_are_bit_identical() {
+    let m = Material::ice();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut e = cluster(&m, 3000, 11, 300.0, 0.1);
+            e.run(300);
+            (
+                e.positions().to_vec(),
+                e.velocities().to_vec(),
+                e.angular_velocities().to_vec(),
+                e.contacts(),
+                e.ledger(),
+            )
+        })
+    };
+    let a = run(1);
+    let b = run(2);
+    assert!(a.0 == b.0, "positions differ");
+    assert!(a.1 == b.1 && a.2 == b.2, "velocities differ");
+    assert!(a.3 == b.3, "contacts differ");
+    assert_eq!(a.4, b.4);
+}
+
+/// Export (positions, velocities, spins, contact records, JSON round trip) and rebuild: the
+/// continued runs are bit-identical (k_n = 0; docs/architecture.md).
+#[test]
+fn restart_from_records_is_bit_identical() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let mut a = cluster(&m, 200, 5, 500.0, 0.0);
+    a.run(500);
+    let records: Vec<ContactRecord> =
+        serde_json::from_str(&serde_json::to_string(&a.contacts()).unwrap()).unwrap();
+    let pos: Vec<DVec3> =
+        serde_json::from_str(&serde_json::to_string(a.positions()).unwrap()).unwrap();
+    let mut b = Engine::new(
+        &m,
+        pos,
+        a.velocities().to_vec(),
+        a.angular_velocities().to_vec(),
+        records,
+        EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
+    )
+    .unwrap();
+    a.run(500);
+    b.run(500);
+    assert!(a.positions() == b.positions());
+    assert!(a.angular_velocities() == b.angular_velocities());
+    assert_eq!(a.contacts(), b.contacts());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Issue 2 §3: random clusters (2-50 monomers, random velocities up to 10 m/s and spins)
+    /// with k_n = 0 conserve linear momentum to rounding (forces are pairwise antisymmetric)
+    /// and the ledger total to 2e-2 of its scale (O(dt^2) Verlet error plus O(F_c^2 dt^2/mu)
+    /// per make/break event; typical 1e-4..1e-3); with k_n > 0 the same holds once the
+    /// damping work (exact per-kick accounting) is counted.
+    #[test]
+    fn random_clusters_conserve_momentum_and_ledger(
+        n in 2usize..50, seed in 0u64..1_000_000, v in 1.0f64..1000.0, damped in proptest::bool::ANY,
+    ) {
+        let m = Material::ice();
+        let k_n = if damped { 0.1 } else { 0.0 };
+        let mut e = cluster(&m, n, seed, v, k_n);
+        let p0 = momentum(&e);
+        let l0 = e.ledger();
+        let scale_p = e.velocities().iter().map(|v| v.length()).sum::<f64>() * e.constants().m0_g;
+        e.run(3000);
+        let dp = (momentum(&e) - p0).length();
+        prop_assert!(dp <= 1e-12 * scale_p.max(1e-300), "momentum drift {dp:e} of {scale_p:e}");
+        let l = e.ledger();
+        let err = l.relative_error_since(&l0);
+        prop_assert!(err < 2e-2, "ledger error {err:e}: {l0:?} -> {l:?}");
+        if damped {
+            prop_assert!(l.dissipated_damping_erg >= 0.0);
+        } else {
+            prop_assert_eq!(l.dissipated_damping_erg, 0.0);
+        }
+    }
+}
+
+/// Periodic box: a bonded pair straddling a face, moving across it, keeps its contact and
+/// its energy, and positions stay in [0, L).
+#[test]
+fn periodic_wrap_keeps_contacts_and_energy() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let l = 10.0 * c.r0_cm;
+    let d = 2.0 * c.r0_cm - c.delta_0_cm;
+    let pos = vec![
+        DVec3::new(l - 0.5 * d, 0.5 * l, 0.5 * l),
+        DVec3::new(0.5 * d, 0.5 * l, 0.5 * l),
+    ];
+    let vel = vec![DVec3::new(300.0, 50.0, 0.0); 2];
+    let mut e = Engine::new(
+        &m,
+        pos,
+        vel,
+        vec![DVec3::new(0.0, 0.0, 1e8), DVec3::ZERO],
+        vec![ContactRecord::fresh(0, 1, [1, 0, 0], DVec3::X)],
+        EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
+    )
+    .unwrap();
+    let l0 = e.ledger();
+    for _ in 0..200 {
+        e.run(100);
+        assert_eq!(e.contact_count(), 1);
+        for x in e.positions() {
+            assert!(x.min_element() >= 0.0 && x.max_element() < l, "{x}");
+        }
+    }
+    let err = e.ledger().relative_error_since(&l0);
+    assert!(err < 1e-3, "{err}");
+    // The pair crossed the face at x = 0 / L at least once.
+    let cs = e.contacts();
+    assert_eq!(cs.len(), 1);
+}
+
+/// Shrinking periodic box (moving images): the ledger balances once the boundary work is
+/// counted, and the virial pressure is positive for a cluster squeezed by its images.
+#[test]
+fn shrinking_box_ledger_balances_with_boundary_work() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let n = 64;
+    let l = 9.0 * c.r0_cm;
+    // A loose lattice of 4^3 monomers, slightly jittered, nearly touching across the faces.
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+    let a = l / 4.0;
+    let mut pos = Vec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                let jit = DVec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                );
+                pos.push(
+                    (DVec3::new(i as f64, j as f64, k as f64) + 0.5) * a + 0.01 * c.r0_cm * jit,
+                );
+            }
+        }
+    }
+    let mut e = Engine::new(
+        &m,
+        pos,
+        vec![DVec3::ZERO; n],
+        vec![DVec3::ZERO; n],
+        vec![],
+        EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
+    )
+    .unwrap();
+    let l0 = e.ledger();
+    // Shrink at dL/dt = -0.5 m/s by 0.3 r0: only the images move (option A), so the 48
+    // monomers on three faces touch their images. Measured: ledger error 6e-6 at the end,
+    // 2e-4 at most during the make events; at 2 m/s 1.2e-3, converging as dt^2
+    // (7e-5 at dt/4) (docs/validation.md).
+    e.set_box_side(l, -50.0).unwrap();
+    let steps = (0.3 * c.r0_cm / 50.0 / e.config().dt_s) as u64;
+    e.run(steps);
+    let led = e.ledger();
+    assert!(
+        led.boundary_work_erg > 0.0,
+        "images push in: work done on the system"
+    );
+    let err = led.relative_error_since(&l0);
+    eprintln!(
+        "boundary work {:e}, ledger err {err:e}, contacts {}, P {:?}",
+        led.boundary_work_erg,
+        e.contact_count(),
+        e.virial_pressure_dyn_cm2()
+    );
+    assert!(err < 1e-3, "{err}");
+    assert!(e.contact_count() >= 40, "{}", e.contact_count());
+    // Fixed box again: let the pressure settle; P must be finite.
+    e.set_box_side(e.box_side_cm().unwrap(), 0.0).unwrap();
+    e.run(1000);
+    assert!(e.virial_pressure_dyn_cm2().unwrap().is_finite());
+}
+
+/// Virial pressure of a pair compressed through the periodic boundary is positive
+/// (repulsive contact), and an open system has none.
+#[test]
+fn virial_pressure_sign() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let l = 10.0 * c.r0_cm;
+    let d = 2.0 * c.r0_cm - 3.0 * c.delta_0_cm;
+    let pos = vec![
+        DVec3::new(l - 0.5 * d, 0.5 * l, 0.5 * l),
+        DVec3::new(0.5 * d, 0.5 * l, 0.5 * l),
+    ];
+    let e = Engine::new(
+        &m,
+        pos.clone(),
+        vec![DVec3::ZERO; 2],
+        vec![DVec3::ZERO; 2],
+        vec![],
+        EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
+    )
+    .unwrap();
+    assert_eq!(e.contact_count(), 1);
+    let p = e.virial_pressure_dyn_cm2().unwrap();
+    // P = d F_n / (3 V) with F_n the JKR force at 3 delta_0.
+    let f = jkr_contact::pair::normal_force(&c, 3.0 * c.delta_0_cm).force_dyn;
+    let expected = d * f / (3.0 * l * l * l);
+    assert!(
+        ((p - expected) / expected).abs() < 1e-12,
+        "{p} vs {expected}"
+    );
+    let open = Engine::new(
+        &m,
+        pos,
+        vec![DVec3::ZERO; 2],
+        vec![DVec3::ZERO; 2],
+        vec![],
+        EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
+    )
+    .unwrap();
+    assert_eq!(open.virial_pressure_dyn_cm2(), None);
+}
+
+/// Issue 2 "Bad input": each error names the value and the allowed range.
+#[test]
+fn bad_input_is_rejected_with_named_errors() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let two = |d: f64| vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)];
+    let z = || vec![DVec3::ZERO; 2];
+    let cfg = |dt: f64, k_n: f64| EngineConfig {
+        dt_s: dt * c.t_c_s,
+        k_n,
+        boundary: Boundary::Open,
+    };
+    let err = |r: Result<Engine, EngineError>| r.unwrap_err();
+    let e = err(Engine::new(
+        &m,
+        two(3.0 * c.r0_cm),
+        z(),
+        z(),
+        vec![],
+        cfg(1.1 * MAX_DT_OVER_TC, 0.0),
+    ));
+    assert!(
+        matches!(e, EngineError::TimeStep { .. }) && e.to_string().contains("allowed (0,"),
+        "{e}"
+    );
+    let e = err(Engine::new(
+        &m,
+        two(3.0 * c.r0_cm),
+        z(),
+        z(),
+        vec![],
+        cfg(0.05, -0.1),
+    ));
+    assert!(
+        e.to_string().contains("k_n = -0.1") && e.to_string().contains(">= 0"),
+        "{e}"
+    );
+    let e = err(Engine::new(
+        &m,
+        two(3.0 * c.r0_cm),
+        z(),
+        z(),
+        vec![],
+        cfg(0.05, f64::NAN),
+    ));
+    assert!(matches!(e, EngineError::DampingCoefficient { .. }));
+    let e = err(Engine::new(
+        &m,
+        two(2.0 * c.r0_cm - 21.0 * c.delta_0_cm),
+        z(),
+        z(),
+        vec![],
+        cfg(0.05, 0.0),
+    ));
+    assert!(
+        matches!(e, EngineError::Overlap { .. }) && e.to_string().contains("20 delta_0"),
+        "{e}"
+    );
+    let e = err(Engine::new(
+        &m,
+        vec![DVec3::ZERO, DVec3::NAN],
+        z(),
+        z(),
+        vec![],
+        cfg(0.05, 0.0),
+    ));
+    assert!(matches!(e, EngineError::NonFinite { index: 1, .. }), "{e}");
+    let e = err(Engine::new(
+        &m,
+        two(3.0 * c.r0_cm),
+        vec![DVec3::ZERO],
+        z(),
+        vec![],
+        cfg(0.05, 0.0),
+    ));
+    assert!(matches!(e, EngineError::LengthMismatch { .. }));
+    let e = err(Engine::new(
+        &m,
+        two(3.0 * c.r0_cm),
+        z(),
+        z(),
+        vec![ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+        cfg(0.05, 0.0),
+    ));
+    assert!(matches!(e, EngineError::ContactTooFar { .. }), "{e}");
+    let e = err(Engine::new(
+        &m,
+        two(2.0 * c.r0_cm),
+        z(),
+        z(),
+        vec![ContactRecord::fresh(0, 5, [0; 3], DVec3::X)],
+        cfg(0.05, 0.0),
+    ));
+    assert!(matches!(e, EngineError::ContactIndex { .. }));
+    let e = err(Engine::new(
+        &m,
+        two(3.0 * c.r0_cm),
+        z(),
+        z(),
+        vec![],
+        EngineConfig {
+            dt_s: 0.05 * c.t_c_s,
+            k_n: 0.0,
+            boundary: Boundary::Periodic {
+                side_cm: 1.0 * c.r0_cm,
+            },
+        },
+    ));
+    assert!(matches!(e, EngineError::BoxSide { .. }), "{e}");
+    let mut bad = Material::ice();
+    bad.poisson_ratio = 0.7;
+    let e = err(Engine::new(
+        &bad,
+        two(3.0 * c.r0_cm),
+        z(),
+        z(),
+        vec![],
+        cfg(0.05, 0.0),
+    ));
+    assert!(e.to_string().contains("poisson_ratio"), "{e}");
+    // Runtime setters.
+    let mut ok = Engine::new(&m, two(3.0 * c.r0_cm), z(), z(), vec![], cfg(0.05, 0.0)).unwrap();
+    assert!(matches!(
+        ok.set_box_side(1.0, 0.0),
+        Err(EngineError::NotPeriodic)
+    ));
+    assert!(ok.set_k_n(-1.0).is_err());
+    assert!(ok.set_k_n(0.1).is_ok());
+}
