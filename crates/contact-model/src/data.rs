@@ -308,6 +308,15 @@ mod tests {
         let p = dir.path().join("d.csv");
         write_rows_csv(&p, &rows).unwrap();
         assert_eq!(read_rows(&p).unwrap(), rows);
+        // Extra columns (the sweep writes n_con_norm, pebble_kind, id) are ignored.
+        let px = dir.path().join("x.csv");
+        std::fs::write(
+            &px,
+            "material,phi_s,n_p,v0_cm_s,a_over_rp,n_con,r_p_cm,r0_cm,n_con_norm,pebble_kind,id\n\
+             ice,0.1,8555,60,0.3,100,4.4e-4,1e-5,0.05,fid,p1\n",
+        )
+        .unwrap();
+        assert_eq!(read_rows(&px).unwrap()[0].v0_cm_s, 60.0);
         let pj = dir.path().join("d.json");
         std::fs::write(&pj, serde_json::to_string(&rows).unwrap()).unwrap();
         assert_eq!(read_rows(&pj).unwrap(), rows);

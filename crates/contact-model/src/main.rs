@@ -567,7 +567,8 @@ fn bench(json: bool) -> Result<(), ModelError> {
     pts.truncate(300);
     let t = Instant::now();
     let curve = Sigma2Curve::new(&pts, Model::One)?;
-    let scan = curve.scan(0.1, 20.0, 1000);
+    // Every C feasible, so each of the 1000 values evaluates all 300 points (no early exit).
+    let scan = curve.scan(curve.c_min_feasible() * 1.001, 20.0, 1000);
     let scan_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let fit = fit_c(
@@ -578,19 +579,21 @@ fn bench(json: bool) -> Result<(), ModelError> {
         },
     )?;
     let fit_s = t.elapsed().as_secs_f64();
-    std::hint::black_box((sink, scan.len()));
+    std::hint::black_box(sink);
     if json {
         print_json(&json!({
             "inverse_us": best_us,
             "scan_1000_c_values_s": scan_s,
             "scan_data_points": pts.len(),
+            "scan_c_values": scan.len(),
             "fit_c_with_1000_point_curve_s": fit_s,
             "fit_c_best": fit.best,
         }));
     } else {
         println!("inverse: {best_us:.3} us per a/r_p(v0)");
         println!(
-            "sigma^2 scan: {scan_s:.4} s for 1000 C values over {} data points",
+            "sigma^2 scan: {scan_s:.4} s for {} C values over {} data points",
+            scan.len(),
             pts.len()
         );
         println!(

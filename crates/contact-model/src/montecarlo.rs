@@ -6,7 +6,7 @@
 //! a_c,2d / R_out; the law sigma = k / sqrt(N) is fitted over the table.
 //!
 //! Asymptotics (docs/contact-model.md §5): u = r^2/R^2 is uniform on [0, 1] for a uniform disk,
-//! so a_c,2d/R = sqrt(2 <u>) with Var<u> = 1/(12 N); the delta method gives
+//! so a_c,2d/R = sqrt(2 ubar) with Var(ubar) = 1/(12 N) (ubar = mean of u); the delta method gives
 //! sigma = 1/(2 sqrt(3 N)) = 0.2887/sqrt(N) and mean = 1 - 1/(24 N) + O(N^-2).
 
 use rand::RngExt;

@@ -65,6 +65,7 @@ pub fn plot_model_curves(
                 ("sans-serif", 22),
             )
             .margin(15)
+            .margin_right(45)
             .x_label_area_size(45)
             .y_label_area_size(60)
             .build_cartesian_2d((1.0f64..1e4).log_scale(), (1e-2f64..1.2).log_scale())
@@ -128,13 +129,21 @@ pub fn plot_sigma2_curve(fit: &FitResult, path: &Path) -> Result<(), ModelError>
         let name = fit.what.name();
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!(
-                    "sigma^2({name}): minimum {:.3} at {name} = {:.4} ({} points)",
-                    fit.sigma2_min, fit.best, fit.n_points
-                ),
+                if fit.n_points > 0 {
+                    format!(
+                        "sigma^2({name}): minimum {:.3} at {name} = {:.4} ({} points)",
+                        fit.sigma2_min, fit.best, fit.n_points
+                    )
+                } else {
+                    format!(
+                        "sigma^2({name}): minimum {:.3} at {name} = {:.4}",
+                        fit.sigma2_min, fit.best
+                    )
+                },
                 ("sans-serif", 20),
             )
             .margin(15)
+            .margin_right(45)
             .x_label_area_size(45)
             .y_label_area_size(60)
             .build_cartesian_2d((c_lo..c_hi).log_scale(), (y_lo..y_hi).log_scale())
@@ -183,9 +192,10 @@ pub fn plot_power_law(
                 ("sans-serif", 18),
             )
             .margin(15)
+            .margin_right(45)
             .x_label_area_size(35)
             .y_label_area_size(60)
-            .build_cartesian_2d((1e-2f64..1e4).log_scale(), (1e-4f64..3.0).log_scale())
+            .build_cartesian_2d((1e-2f64..1e4).log_scale(), (1e-3f64..3.0).log_scale())
             .map_err(|e| draw_err(path, e))?;
         up.configure_mesh()
             .y_desc("a / r_p")
@@ -193,6 +203,7 @@ pub fn plot_power_law(
             .map_err(|e| draw_err(path, e))?;
         let mut low = ChartBuilder::on(&bottom)
             .margin(15)
+            .margin_right(45)
             .x_label_area_size(45)
             .y_label_area_size(60)
             .build_cartesian_2d((1e-2f64..1e4).log_scale(), (1e-4f64..10.0).log_scale())
