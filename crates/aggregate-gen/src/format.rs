@@ -15,7 +15,7 @@ use crate::io::{read_file, write_atomically};
 /// The format version this build reads and writes. Bump it on any change of meaning or shape.
 pub const FORMAT_VERSION: u32 = 1;
 
-pub use crate::contact::ContactRecord;
+pub use jkr_contact::engine::ContactRecord;
 
 /// One aggregate of identical monomers: the full dynamical state the engine needs to continue
 /// a run exactly, plus where it came from. CGS units, unit in every field name.

@@ -16,24 +16,35 @@
 
 mod analysis;
 mod bcca;
+mod carve;
 mod components;
-mod contact;
+mod compress;
 mod error;
 mod format;
 mod io;
 mod lammps;
 mod neighbors;
 mod progress;
+mod sim;
 mod vtk;
 mod xyz;
 
 pub use analysis::{fractal_fit, AggregateInfo, FractalFit, FRACTAL_FIT_MIN_MONOMERS};
 pub use bcca::{bcca, bcca_with_progress, MAX_BCCA_MONOMERS};
+pub use carve::{carve, carve_with_progress, CarveParams, CarveReport};
 pub use components::largest_connected_component;
-pub use contact::ContactRecord;
+pub use compress::{
+    compress, compress_with_progress, compressive_strength_eq5_dyn_cm2, CompressParams,
+    PressureCurve, PressureSample, DEFAULT_STRAIN_RATE, MAX_STRAIN_RATE, PHI_MAX,
+};
 pub use error::{AggregateError, Result};
 pub use format::{code_version, Aggregate, GrowthLevel, Provenance, FORMAT_VERSION};
+pub use jkr_contact::engine::ContactRecord;
 pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, ImportOptions};
 pub use progress::{NoProgress, Progress};
+pub use sim::{
+    relax, relax_with_progress, RelaxParams, RelaxReport, DEFAULT_DT_OVER_TC,
+    DEFAULT_KINETIC_TOLERANCE, PREPARATION_K_N, SEGMENT_STEPS,
+};
 pub use vtk::{vtp_string, write_vtp};
 pub use xyz::{read_xyz, LengthUnit};

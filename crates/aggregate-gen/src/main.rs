@@ -9,8 +9,9 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use aggregate_gen::{
-    bcca_with_progress, read_lammps_data, read_xyz, write_lammps_data, write_vtp, Aggregate,
-    AggregateError, ImportOptions, LengthUnit, Progress,
+    bcca_with_progress, carve_with_progress, compress_with_progress, read_lammps_data, read_xyz,
+    write_lammps_data, write_vtp, Aggregate, AggregateError, CarveParams, CompressParams,
+    ImportOptions, LengthUnit, Progress, RelaxParams,
 };
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -99,6 +100,22 @@ struct CompressArgs {
     /// Pressure (virial) vs filling factor, window-averaged, as CSV.
     #[arg(long)]
     pressure_csv: Option<PathBuf>,
+    /// Damping coefficient k_n during the compression.
+    #[arg(long, default_value_t = aggregate_gen::PREPARATION_K_N)]
+    k_n: f64,
+    /// Time step in units of t_c.
+    #[arg(long, default_value_t = aggregate_gen::DEFAULT_DT_OVER_TC)]
+    dt_over_tc: f64,
+    /// Stop after this many steps and write a checkpoint to --out; running `compress` on it
+    /// with the same options continues the run bit-identically.
+    #[arg(long)]
+    max_steps: Option<u64>,
+    /// Skip the final relaxation at fixed box.
+    #[arg(long)]
+    no_relax: bool,
+    /// Relaxation criterion: internal E_kin per monomer below this many E_roll.
+    #[arg(long, default_value_t = aggregate_gen::DEFAULT_KINETIC_TOLERANCE)]
+    relax_tolerance: f64,
 }
 
 #[derive(Debug, Args)]
@@ -112,6 +129,12 @@ struct CarveArgs {
     /// Output aggregate file.
     #[arg(long)]
     out: PathBuf,
+    /// Skip the relaxation of the carved sphere.
+    #[arg(long)]
+    no_relax: bool,
+    /// Relaxation criterion: internal E_kin per monomer below this many E_roll.
+    #[arg(long, default_value_t = aggregate_gen::DEFAULT_KINETIC_TOLERANCE)]
+    relax_tolerance: f64,
 }
 
 #[derive(Debug, Args)]
@@ -292,16 +315,50 @@ fn run(cli: Cli) -> Result<(), AggregateError> {
     Ok(())
 }
 
-fn compress_cmd(_args: CompressArgs, _progress: &mut CliProgress) -> Result<(), AggregateError> {
-    Err(AggregateError::Engine(
-        "compression needs the jkr-contact engine, which is not built yet".into(),
-    ))
+fn compress_cmd(args: CompressArgs, progress: &mut CliProgress) -> Result<(), AggregateError> {
+    let input = Aggregate::read(&args.input)?;
+    let mut params = CompressParams::new(args.phi);
+    if let Some(r) = args.strain_rate {
+        params.strain_rate = r;
+    }
+    params.k_n = args.k_n;
+    params.dt_over_tc = args.dt_over_tc;
+    params.max_steps = args.max_steps;
+    params.relax = (!args.no_relax).then(|| RelaxParams {
+        kinetic_tolerance: args.relax_tolerance,
+        ..RelaxParams::default()
+    });
+    let (out, curve) = compress_with_progress(&input, &params, progress)?;
+    // The CSV first: if it cannot be written, no aggregate claims a finished run.
+    if let Some(csv) = &args.pressure_csv {
+        curve.write_csv(csv)?;
+    }
+    out.write(&args.out)?;
+    if let Some(r) = curve.relax.filter(|r| !r.converged) {
+        eprintln!(
+            "aggregate-gen: warning: relaxation stopped at {} steps with E_kin/(N E_roll) = {:.3e}",
+            r.steps, r.kinetic_per_monomer_e_roll
+        );
+    }
+    Ok(())
 }
 
-fn carve_cmd(_args: CarveArgs, _progress: &mut CliProgress) -> Result<(), AggregateError> {
-    Err(AggregateError::Engine(
-        "carving needs the jkr-contact engine, which is not built yet".into(),
-    ))
+fn carve_cmd(args: CarveArgs, progress: &mut CliProgress) -> Result<(), AggregateError> {
+    let input = Aggregate::read(&args.input)?;
+    let params = CarveParams {
+        merge_eight: args.merge_eight,
+        relax: (!args.no_relax).then(|| RelaxParams {
+            kinetic_tolerance: args.relax_tolerance,
+            ..RelaxParams::default()
+        }),
+    };
+    let (out, report) = carve_with_progress(&input, &params, progress)?;
+    out.write(&args.out)?;
+    eprintln!(
+        "aggregate-gen: carve: {} monomers in the cell, {} in the sphere, {} kept",
+        report.cell_monomers, report.carved_monomers, report.kept_monomers
+    );
+    Ok(())
 }
 
 fn main() -> ExitCode {

@@ -1,0 +1,305 @@
+//! Carving the pebble out of a compressed periodic cell (paper §2.2; physics.md §5.4):
+//! the sphere inscribed in the cell (radius L/2), or, with the eight-cell merge, the sphere of
+//! radius L inscribed in the 2 x 2 x 2 tiling; then relaxation with k_n = 0.1 and removal of
+//! every monomer not connected to the main body.
+
+use std::collections::BTreeMap;
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use serde_json::json;
+
+use crate::components::largest_connected_component;
+use crate::error::{AggregateError, Result};
+use crate::format::{Aggregate, ContactRecord};
+use crate::progress::{NoProgress, Progress};
+use crate::sim::{
+    relax_in_place, remove_rigid_rotation, to_centre_of_mass_frame, RelaxParams, RelaxReport,
+};
+
+/// Parameters of [`carve`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CarveParams {
+    /// Tile the cell 2 x 2 x 2 first (contacts across the internal faces become real) and
+    /// carve the sphere of radius L (paper: 67803-68692 monomers from 16384).
+    pub merge_eight: bool,
+    /// Relaxation of the carved sphere (`None`: skip it, keep the carved state as is).
+    pub relax: Option<RelaxParams>,
+}
+
+impl Default for CarveParams {
+    fn default() -> Self {
+        Self {
+            merge_eight: false,
+            relax: Some(RelaxParams::default()),
+        }
+    }
+}
+
+/// Counts of one carving.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CarveReport {
+    /// Monomers in the periodic cell that was carved (8 N with the merge).
+    pub cell_monomers: usize,
+    /// Monomers inside the sphere.
+    pub carved_monomers: usize,
+    /// Monomers kept after removing everything not connected to the main body.
+    pub kept_monomers: usize,
+    /// The relaxation, if it ran.
+    pub relax: Option<RelaxReport>,
+}
+
+/// Carves, relaxes and cleans; see the module documentation.
+pub fn carve(agg: &Aggregate, params: &CarveParams) -> Result<Aggregate> {
+    carve_with_progress(agg, params, &mut NoProgress).map(|(a, _)| a)
+}
+
+/// [`carve`] reporting progress, also returning the counts.
+pub fn carve_with_progress(
+    agg: &Aggregate,
+    params: &CarveParams,
+    progress: &mut dyn Progress,
+) -> Result<(Aggregate, CarveReport)> {
+    agg.validate()?;
+    if let Some(r) = &params.relax {
+        r.validate()?;
+    }
+    let Some(_) = agg.box_side_cm else {
+        return Err(AggregateError::invalid(
+            "carving needs a periodic (compressed) aggregate: this one has no box",
+        ));
+    };
+    let cell = if params.merge_eight {
+        tile_two_by_two(agg)
+    } else {
+        agg.clone()
+    };
+    let side = cell.box_side_cm.unwrap_or_default();
+    let centre = DVec3::splat(0.5 * side);
+    let mut sphere = carve_sphere(&cell, centre, 0.5 * side);
+    let carved = sphere.monomers();
+    let relax_report = match &params.relax {
+        Some(rp) => Some(relax_in_place(&mut sphere, rp, progress)?),
+        None => None,
+    };
+    let mut out = largest_connected_component(&sphere);
+    to_centre_of_mass_frame(&mut out);
+    remove_rigid_rotation(&mut out, &agg.material.constants()?);
+    out.bcca_growth = None;
+    let report = CarveReport {
+        cell_monomers: cell.monomers(),
+        carved_monomers: carved,
+        kept_monomers: out.monomers(),
+        relax: relax_report,
+    };
+    let mut p = BTreeMap::new();
+    p.insert("merge_eight".into(), json!(params.merge_eight));
+    p.insert("cell_side_cm".into(), json!(side));
+    p.insert("sphere_radius_cm".into(), json!(0.5 * side));
+    p.insert("cell_monomers".into(), json!(report.cell_monomers));
+    p.insert("carved_monomers".into(), json!(carved));
+    p.insert("kept_monomers".into(), json!(report.kept_monomers));
+    match (&params.relax, &relax_report) {
+        (Some(rp), Some(rr)) => {
+            rp.provenance("relax_", &mut p);
+            p.insert("relax_steps".into(), json!(rr.steps));
+            p.insert("relax_converged".into(), json!(rr.converged));
+            p.insert(
+                "relax_final_kinetic_per_monomer_e_roll".into(),
+                json!(rr.kinetic_per_monomer_e_roll),
+            );
+        }
+        _ => {
+            p.insert("relax".into(), json!(null));
+        }
+    }
+    out.push_provenance("carve", p);
+    out.validate()?;
+    Ok((out, report))
+}
+
+/// The sphere of `radius` about `centre` cut from a periodic aggregate, as an open aggregate
+/// centred on the origin. Each monomer is taken at its image nearest to the centre (at most
+/// one image fits in a sphere of radius <= L/2); a contact survives when its partner's image
+/// is the one that was taken, i.e. the contact is real inside the sphere. Contacts that close
+/// only through the periodic boundary (shift != the difference of the image cells) are dropped.
+pub(crate) fn carve_sphere(agg: &Aggregate, centre: DVec3, radius: f64) -> Aggregate {
+    let l = agg.box_side_cm.unwrap_or(f64::INFINITY);
+    let n = agg.monomers();
+    // Image cell k of each monomer: its unwrapped position is x + k L.
+    let mut image = vec![[0i32; 3]; n];
+    let mut inside = Vec::new();
+    for (m, &x) in agg.positions_cm.iter().enumerate() {
+        let d = x - centre;
+        let k = if l.is_finite() {
+            -(d / l).round()
+        } else {
+            DVec3::ZERO
+        };
+        image[m] = [k.x as i32, k.y as i32, k.z as i32];
+        if (d + k * l).length() < radius {
+            inside.push(m);
+        }
+    }
+    let mut new_id = vec![usize::MAX; n];
+    for (k, &m) in inside.iter().enumerate() {
+        new_id[m] = k;
+    }
+    let mut out = agg.clone();
+    out.positions_cm = inside
+        .iter()
+        .map(|&m| {
+            let k = image[m];
+            agg.positions_cm[m] + DVec3::new(k[0] as f64, k[1] as f64, k[2] as f64) * l - centre
+        })
+        .collect();
+    out.velocities_cm_s = inside.iter().map(|&m| agg.velocities_cm_s[m]).collect();
+    out.angular_velocities_rad_s = inside
+        .iter()
+        .map(|&m| agg.angular_velocities_rad_s[m])
+        .collect();
+    out.contacts = agg
+        .contacts
+        .iter()
+        .filter(|c| new_id[c.i] != usize::MAX && new_id[c.j] != usize::MAX)
+        .filter(|c| (0..3).all(|a| image[c.j][a] - image[c.i][a] == c.shift[a]))
+        .map(|c| ContactRecord {
+            i: new_id[c.i],
+            j: new_id[c.j],
+            shift: [0, 0, 0],
+            ..*c
+        })
+        .collect();
+    out.box_side_cm = None;
+    out
+}
+
+/// The 2 x 2 x 2 tiling of a periodic cell as one periodic cell of side 2L. Copy t = (tx, ty,
+/// tz) holds monomer i at x_i + t L with index (tx + 2 ty + 4 tz) N + i. A contact (i, j, s) of
+/// copy t joins copy (t + s) mod 2 with the 2L-cell shift (t + s) div 2, so the contacts across
+/// the internal faces become ordinary contacts and only those across the outer faces keep a
+/// (2L) shift.
+pub(crate) fn tile_two_by_two(agg: &Aggregate) -> Aggregate {
+    let l = agg.box_side_cm.unwrap_or_default();
+    let n = agg.monomers();
+    let copies: Vec<[i32; 3]> = (0..8)
+        .map(|t| [t & 1, (t >> 1) & 1, (t >> 2) & 1])
+        .collect();
+    let index_of = |t: [i32; 3]| (t[0] + 2 * t[1] + 4 * t[2]) as usize;
+    let mut out = agg.clone();
+    out.positions_cm.clear();
+    out.velocities_cm_s.clear();
+    out.angular_velocities_rad_s.clear();
+    for t in &copies {
+        let off = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64) * l;
+        out.positions_cm
+            .extend(agg.positions_cm.iter().map(|&x| x + off));
+        out.velocities_cm_s.extend_from_slice(&agg.velocities_cm_s);
+        out.angular_velocities_rad_s
+            .extend_from_slice(&agg.angular_velocities_rad_s);
+    }
+    out.contacts.clear();
+    for t in &copies {
+        for c in &agg.contacts {
+            let mut m = [0i32; 3];
+            let mut big = [0i32; 3];
+            for a in 0..3 {
+                let raw = t[a] + c.shift[a];
+                m[a] = raw.rem_euclid(2);
+                big[a] = raw.div_euclid(2);
+            }
+            let gi = index_of(*t) * n + c.i;
+            let gj = index_of(m) * n + c.j;
+            out.contacts.push(if gi < gj {
+                ContactRecord {
+                    i: gi,
+                    j: gj,
+                    shift: big,
+                    ..*c
+                }
+            } else {
+                // Swap the ends: the partner of gj is gi at the opposite shift.
+                ContactRecord {
+                    i: gj,
+                    j: gi,
+                    shift: [-big[0], -big[1], -big[2]],
+                    n_i: c.n_j,
+                    n_j: c.n_i,
+                    twist_rad: c.twist_rad,
+                }
+            });
+        }
+    }
+    out.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
+    out.box_side_cm = Some(2.0 * l);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use jkr_contact::Material;
+
+    /// A periodic chain along x that closes through the boundary.
+    fn ring(n: usize) -> Aggregate {
+        let m = Material::ice();
+        let r0 = m.r0_cm;
+        let l = 2.0 * r0 * n as f64;
+        let pos: Vec<DVec3> = (0..n)
+            .map(|k| DVec3::new(r0 + 2.0 * r0 * k as f64, 0.5 * l, 0.5 * l))
+            .collect();
+        let mut agg = Aggregate::at_rest(m, pos);
+        agg.box_side_cm = Some(l);
+        for k in 0..n - 1 {
+            agg.contacts
+                .push(ContactRecord::fresh(k, k + 1, [0, 0, 0], DVec3::X));
+        }
+        agg.contacts
+            .push(ContactRecord::fresh(0, n - 1, [-1, 0, 0], -DVec3::X));
+        agg.validate().unwrap();
+        agg
+    }
+
+    #[test]
+    fn carving_a_ring_cuts_the_boundary_contact() {
+        let agg = ring(10);
+        let l = agg.box_side_cm.unwrap();
+        let s = carve_sphere(&agg, DVec3::splat(0.5 * l), 0.5 * l);
+        assert_eq!(s.monomers(), 10);
+        assert_eq!(
+            s.contacts.len(),
+            9,
+            "the contact through the boundary is not real"
+        );
+        // Centred on the cut: carve around x = 0 and the boundary contact becomes real while
+        // the middle one (4-5) is split.
+        let s = carve_sphere(&agg, DVec3::new(0.0, 0.5 * l, 0.5 * l), 0.5 * l);
+        assert_eq!(s.monomers(), 10);
+        assert_eq!(s.contacts.len(), 9);
+        assert!(s.contacts.iter().any(|c| (c.i, c.j) == (0, 9)));
+        assert!(!s.contacts.iter().any(|c| (c.i, c.j) == (4, 5)));
+        for c in &s.contacts {
+            let d = (s.positions_cm[c.j] - s.positions_cm[c.i]).length();
+            assert!((d - 2.0 * agg.material.r0_cm).abs() < 1e-12, "{d}");
+        }
+    }
+
+    #[test]
+    fn tiling_makes_internal_contacts_real() {
+        let agg = ring(6);
+        let big = tile_two_by_two(&agg);
+        big.validate().unwrap();
+        assert_eq!(big.monomers(), 48);
+        assert_eq!(big.contacts.len(), 48);
+        let l2 = big.box_side_cm.unwrap();
+        // Every contact, with its shift, still joins monomers at 2 r0.
+        for c in &big.contacts {
+            let s = DVec3::new(c.shift[0] as f64, c.shift[1] as f64, c.shift[2] as f64);
+            let d = (big.positions_cm[c.j] + s * l2 - big.positions_cm[c.i]).length();
+            assert!((d - 2.0 * agg.material.r0_cm).abs() < 1e-12, "{c:?} {d}");
+        }
+        // Rings of 12 along x: half of the x-boundary contacts are now internal.
+        let shifted = big.contacts.iter().filter(|c| c.shift != [0, 0, 0]).count();
+        assert_eq!(shifted, 4);
+    }
+}

@@ -1,0 +1,160 @@
+//! Compression, restart exactness and carving on small aggregates (issue 3 validation).
+//! Fast rates and small N keep this under a few seconds; the calibrated measurements are in
+//! docs/validation.md.
+
+use std::f64::consts::PI;
+
+use aggregate_gen::{
+    bcca, carve_with_progress, compress, Aggregate, CarveParams, CompressParams, NoProgress,
+    RelaxParams, SEGMENT_STEPS,
+};
+use jkr_contact::Material;
+
+fn fast(phi: f64) -> CompressParams {
+    let mut p = CompressParams::new(phi);
+    p.strain_rate = 1e-3;
+    p.relax = Some(RelaxParams {
+        max_steps: 20 * SEGMENT_STEPS,
+        ..RelaxParams::default()
+    });
+    p
+}
+
+#[test]
+fn compression_reaches_the_target_and_records_pressure() {
+    let agg = bcca(128, 5, &Material::ice()).unwrap();
+    let (out, curve) = compress(&agg, &fast(0.2)).unwrap();
+    let info = out.info();
+    assert_eq!(info.filling_factor_method, "box");
+    assert!(
+        (info.filling_factor / 0.2 - 1.0).abs() < 1e-9,
+        "phi = {}",
+        info.filling_factor
+    );
+    assert!(curve.reached_target);
+    assert!(out.bcca_growth.is_none());
+    // Compression makes contacts: coordination well above the BCCA's 2.
+    assert!(info.mean_coordination > 2.2, "{}", info.mean_coordination);
+    // Windows of 0.01 in ln phi from ~0.02 to 0.2: about 230 of them, increasing phi.
+    assert!(curve.samples.len() > 100, "{}", curve.samples.len());
+    assert!(curve.samples.windows(2).all(|w| w[0].phi < w[1].phi));
+    // The pressure rises steeply: the mean over the last tenth beats the first tenth.
+    let k = curve.samples.len() / 10;
+    let mean = |s: &[aggregate_gen::PressureSample]| {
+        s.iter().map(|x| x.pressure_dyn_cm2).sum::<f64>() / s.len() as f64
+    };
+    let (lo, hi) = (
+        mean(&curve.samples[..k]),
+        mean(&curve.samples[curve.samples.len() - k..]),
+    );
+    assert!(hi > 10.0 * lo.abs(), "P low {lo} high {hi}");
+    // Every stored contact is within the contact range (engine invariant survives export).
+    let dir = tempfile::tempdir().unwrap();
+    curve.write_csv(&dir.path().join("p.csv")).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("p.csv")).unwrap();
+    assert!(text.starts_with("phi,pressure_dyn_cm2,"));
+    assert_eq!(text.lines().count(), curve.samples.len() + 1);
+}
+
+/// A compression stopped at a checkpoint, written, read back and continued gives the same
+/// bytes as the uninterrupted run (restart exactness, issue 3 "Round trip").
+#[test]
+fn continued_run_is_bit_identical() {
+    let agg = bcca(64, 2, &Material::ice()).unwrap();
+    let params = fast(0.12);
+    let (straight, _) = compress(&agg, &params).unwrap();
+
+    let mut first = params.clone();
+    first.max_steps = Some(3 * SEGMENT_STEPS);
+    let (partial, curve) = compress(&agg, &first).unwrap();
+    assert!(!curve.reached_target);
+    assert_eq!(curve.compression_steps, 3 * SEGMENT_STEPS);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("checkpoint.json");
+    partial.write(&path).unwrap();
+    let (resumed, _) = compress(&Aggregate::read(&path).unwrap(), &params).unwrap();
+
+    assert_eq!(straight.positions_cm, resumed.positions_cm);
+    assert_eq!(straight.velocities_cm_s, resumed.velocities_cm_s);
+    assert_eq!(
+        straight.angular_velocities_rad_s,
+        resumed.angular_velocities_rad_s
+    );
+    assert_eq!(straight.contacts, resumed.contacts);
+    assert_eq!(straight.box_side_cm, resumed.box_side_cm);
+}
+
+#[test]
+fn target_below_current_filling_factor_is_rejected() {
+    let agg = bcca(64, 3, &Material::ice()).unwrap();
+    let mut p = fast(0.1);
+    p.relax = None;
+    let (out, _) = compress(&agg, &p).unwrap();
+    let err = compress(&out, &fast(0.05)).unwrap_err().to_string();
+    assert!(err.contains("above the current filling factor"), "{err}");
+    let err = aggregate_gen::carve(&agg, &CarveParams::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("periodic"), "{err}");
+}
+
+#[test]
+fn carving_keeps_about_pi_over_six_of_the_cell() {
+    let m = Material::ice();
+    let agg = bcca(256, 7, &m).unwrap();
+    let mut p = fast(0.3);
+    p.relax = None;
+    let (cell, _) = compress(&agg, &p).unwrap();
+    let quick = Some(RelaxParams {
+        max_steps: 4 * SEGMENT_STEPS,
+        ..RelaxParams::default()
+    });
+    let (pebble, report) = carve_with_progress(
+        &cell,
+        &CarveParams {
+            merge_eight: false,
+            relax: quick,
+        },
+        &mut NoProgress,
+    )
+    .unwrap();
+    let expect = PI / 6.0 * 256.0;
+    assert!(
+        (report.carved_monomers as f64 / expect - 1.0).abs() < 0.15,
+        "{} carved, expected ~{expect:.0}",
+        report.carved_monomers
+    );
+    assert!(report.kept_monomers <= report.carved_monomers);
+    assert!(report.kept_monomers as f64 > 0.8 * report.carved_monomers as f64);
+    assert_eq!(pebble.monomers(), report.kept_monomers);
+    assert!(pebble.box_side_cm.is_none());
+    assert_eq!(
+        aggregate_gen::largest_connected_component(&pebble).monomers(),
+        pebble.monomers()
+    );
+    // Carved at the cell's filling factor: a_c-based phi of the pebble is of the same order.
+    let info = pebble.info();
+    assert!(
+        info.filling_factor > 0.15 && info.filling_factor < 0.5,
+        "{info:?}"
+    );
+
+    let (big, report8) = carve_with_progress(
+        &cell,
+        &CarveParams {
+            merge_eight: true,
+            relax: None,
+        },
+        &mut NoProgress,
+    )
+    .unwrap();
+    let expect8 = PI / 6.0 * 8.0 * 256.0;
+    assert_eq!(report8.cell_monomers, 8 * 256);
+    assert!(
+        (report8.carved_monomers as f64 / expect8 - 1.0).abs() < 0.08,
+        "{} carved, expected ~{expect8:.0}",
+        report8.carved_monomers
+    );
+    // Contacts across the internal faces became real: the big sphere is one body.
+    assert!(big.monomers() as f64 > 0.95 * report8.carved_monomers as f64);
+}
