@@ -13,6 +13,7 @@ use contact_model::montecarlo::PAPER_N_PAR;
 use contact_model::{
     fit_c, fit_c2, fit_c_con, mc_error, mc_table, plot, synthetic_rows, ContactModel, FitOptions,
     FitPoint, FitTarget, Material, Model, ModelError, Selection, Sigma2Curve, SyntheticSpec,
+    C2_DEFAULT, C_CON_DEFAULT,
 };
 
 #[derive(Parser, Debug)]
@@ -184,7 +185,7 @@ enum Cmd {
         #[arg(long)]
         table: bool,
     },
-    /// Write the SVG figures (Fig. 4 model curves, Fig. 9 power law; Fig. 8 with --data).
+    /// Write the SVG figures (Figs. 4, 6, 9, 10 right; with --data also the sigma^2 curves, Figs. 7, 8, 10 left).
     Figures {
         /// Output directory (created if missing).
         #[arg(long)]
@@ -500,17 +501,39 @@ fn figures(
     let mut written = Vec::new();
     for mat in [Material::ice(), Material::silicate()] {
         let p = out.join(format!("fig4_{}.svg", mat.name));
-        plot::plot_model_curves(&mat, &phis, c, &pts, &p)?;
+        plot::plot_model_curves(&mat, &phis, Model::One, c, &pts, &p)?;
+        written.push(p);
+        let p = out.join(format!("fig6_n_con_{}.svg", mat.name));
+        plot::plot_n_con(&mat, &phis, c, C_CON_DEFAULT, &pts, &p)?;
+        written.push(p);
+        // Model 2 at C_2 = 7.1 (paper Fig. 10 right); phi_s = 0.1-0.4 are all below its limit.
+        let p = out.join(format!("fig10_model2_{}.svg", mat.name));
+        plot::plot_model_curves(&mat, &phis, Model::Two, C2_DEFAULT, &pts, &p)?;
         written.push(p);
         let p = out.join(format!("fig9_power_law_{}.svg", mat.name));
         plot::plot_power_law(&mat, &phis, c, &p)?;
         written.push(p);
     }
     if data.is_some() {
-        let res = fit_c(&pts, &FitOptions::default_for(FitTarget::C))?;
-        let p = out.join("fig8_sigma2_c.svg");
-        plot::plot_sigma2_curve(&res, &p)?;
-        written.push(p);
+        // Fig. 8 (C), Fig. 7 (C_con), Fig. 10 left (C_2): the sigma^2 curves of the three fits.
+        let mut o = FitOptions::default_for(FitTarget::CCon);
+        o.c_for_phi_e = c;
+        let fits = [
+            (
+                "fig8_sigma2_c.svg",
+                fit_c(&pts, &FitOptions::default_for(FitTarget::C))?,
+            ),
+            ("fig7_sigma2_c_con.svg", fit_c_con(&pts, &o)?),
+            (
+                "fig10_sigma2_c2.svg",
+                fit_c2(&pts, &FitOptions::default_for(FitTarget::C2))?,
+            ),
+        ];
+        for (name, res) in fits {
+            let p = out.join(name);
+            plot::plot_sigma2_curve(&res, &p)?;
+            written.push(p);
+        }
     }
     let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     if json {

@@ -10,7 +10,7 @@ use crate::data::FitPoint;
 use crate::error::ModelError;
 use crate::fit::{log_grid, FitResult};
 use crate::io::write_atomic;
-use crate::model::ContactModel;
+use crate::model::{ContactModel, Model};
 use jkr_contact::Material;
 
 const SIZE: (u32, u32) = (800, 600);
@@ -33,19 +33,25 @@ fn shade(i: usize, n: usize) -> RGBColor {
     RGBColor(l(140.0, 8.0), l(190.0, 48.0), l(240.0, 107.0))
 }
 
-/// Fig. 4: a/r_p against v0 from the model (Eqs. 6 and 14) for each phi_s, with the data points
-/// of this material (if any) as circles. Saturated points are drawn at their limiting a/r_p.
+/// Fig. 4 (model 1) or Fig. 10 right (model 2): a/r_p against v0 from the model (Eqs. 6 and 14,
+/// or A3-A4) for each phi_s at constant `c`, with the data points of this material (if any) as
+/// circles. Saturated points are drawn at their limiting a/r_p.
 pub fn plot_model_curves(
     material: &Material,
     phi_s_list: &[f64],
+    model: Model,
     c: f64,
     data: &[FitPoint],
     path: &Path,
 ) -> Result<(), ModelError> {
     let models = phi_s_list
         .iter()
-        .map(|&p| ContactModel::new(material, p)?.with_c(c))
+        .map(|&p| ContactModel::new(material, p)?.with_model_and_c(model, c))
         .collect::<Result<Vec<_>, _>>()?;
+    let label = match model {
+        Model::One => format!("C = {c}"),
+        Model::Two => format!("model 2, C_2 = {c}"),
+    };
     let v0s = log_grid(1.0, 1e4, 300);
     let mut curves = Vec::new();
     for m in &models {
@@ -61,7 +67,7 @@ pub fn plot_model_curves(
         root.fill(&WHITE).map_err(|e| draw_err(path, e))?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("{}: model a/r_p(v0), C = {c}", material.name),
+                format!("{}: model a/r_p(v0), {label}", material.name),
                 ("sans-serif", 22),
             )
             .margin(15)
@@ -95,6 +101,80 @@ pub fn plot_model_curves(
             chart
                 .draw_series(
                     own.map(|d| Circle::new((d.v0_cm_s, d.a_over_rp), 4, col.stroke_width(1))),
+                )
+                .map_err(|e| draw_err(path, e))?;
+        }
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.8))
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(|e| draw_err(path, e))?;
+        root.present().map_err(|e| draw_err(path, e))?;
+    }
+    write_atomic(path, svg.as_bytes())
+}
+
+/// Fig. 6: N_con (r_p/r0)^-2 against a/r_p from Eq. 15 (phi_e from Eq. 6 at `c`) for each phi_s,
+/// with the data points of this material (if any) as circles.
+pub fn plot_n_con(
+    material: &Material,
+    phi_s_list: &[f64],
+    c: f64,
+    c_con: f64,
+    data: &[FitPoint],
+    path: &Path,
+) -> Result<(), ModelError> {
+    let mut curves = Vec::new();
+    for &phi in phi_s_list {
+        let m = ContactModel::new(material, phi)?
+            .with_c(c)?
+            .with_c_con(c_con)?;
+        let x_max = m.saturation().a_over_rp_max;
+        let mut pts = Vec::new();
+        for x in log_grid(1e-2, x_max, 200) {
+            pts.push((x, m.n_con_norm(x)?));
+        }
+        curves.push(pts);
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| draw_err(path, e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "{}: N_con (r_p/r0)^-2, C = {c}, C_con = {c_con}",
+                    material.name
+                ),
+                ("sans-serif", 22),
+            )
+            .margin(15)
+            .margin_right(45)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d((1e-2f64..1.0).log_scale(), (1e-5f64..1.0).log_scale())
+            .map_err(|e| draw_err(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc("a / r_p")
+            .y_desc("N_con (r_p/r0)^-2")
+            .draw()
+            .map_err(|e| draw_err(path, e))?;
+        for (i, (pts, &phi)) in curves.into_iter().zip(phi_s_list).enumerate() {
+            let col = shade(i, phi_s_list.len());
+            chart
+                .draw_series(LineSeries::new(pts, col.stroke_width(2)))
+                .map_err(|e| draw_err(path, e))?
+                .label(format!("phi_s = {phi}"))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], col.stroke_width(2)));
+            let own = data.iter().filter(|d| {
+                d.material == *material && (d.phi_s - phi).abs() < 1e-9 && d.n_con_norm > 0.0
+            });
+            chart
+                .draw_series(
+                    own.map(|d| Circle::new((d.a_over_rp, d.n_con_norm), 4, col.stroke_width(1))),
                 )
                 .map_err(|e| draw_err(path, e))?;
         }

@@ -161,12 +161,16 @@ fn synth_fit_figures_mc() {
         "--data",
         d,
     ]);
-    assert_eq!(fig["written"].as_array().unwrap().len(), 5);
+    assert_eq!(fig["written"].as_array().unwrap().len(), 11);
     for name in [
         "fig4_ice.svg",
         "fig4_silicate.svg",
+        "fig6_n_con_ice.svg",
+        "fig7_sigma2_c_con.svg",
         "fig8_sigma2_c.svg",
         "fig9_power_law_ice.svg",
+        "fig10_model2_silicate.svg",
+        "fig10_sigma2_c2.svg",
     ] {
         let text = std::fs::read_to_string(svg.join(name)).unwrap();
         assert!(text.starts_with("<svg"), "{name}");
