@@ -253,7 +253,7 @@ mod tests {
         params.snapshots = true;
         let run = CollisionRun::new(&p, params).unwrap();
         let ff = FreeFlight::new(run.scene(), run.dt_s());
-        run.run_with(ff, |_| {}).unwrap()
+        run.run_with(ff, |_| {}, std::time::Instant::now()).unwrap()
     }
 
     #[test]

@@ -186,6 +186,10 @@ pub struct RunInputs {
 pub struct CollisionResult {
     /// `collision-sim <version> (git <rev>)`.
     pub code_version: String,
+    /// Relative collision speed v0 (cm/s), as in `inputs.params`.
+    pub v0_cm_s: f64,
+    /// Seed of the random rotation, as in `inputs.params`.
+    pub seed: u64,
     /// stick / bounce / fragment.
     pub outcome: crate::outcome::Outcome,
     /// Why the run stopped.
@@ -202,7 +206,7 @@ pub struct CollisionResult {
     pub steps: u64,
     /// Simulated time (s).
     pub time_s: f64,
-    /// Wall-clock time of the run (s).
+    /// Wall-clock time of the run (s), engine set-up (initial neighbour search) included.
     pub wall_s: f64,
     /// Monomer-steps per wall-clock second.
     pub monomer_steps_per_s: f64,
@@ -310,9 +314,10 @@ impl CollisionRun {
 
     /// Runs the collision on the jkr-contact engine, calling `progress` at every sample.
     pub fn run(self, progress: impl FnMut(&Progress)) -> Result<CollisionOutput> {
+        let t0 = Instant::now();
         let dynamics =
             crate::engine::EngineDynamics::new(&self.scene, self.params.k_n, self.dt_s())?;
-        self.run_with(dynamics, progress)
+        self.run_with(dynamics, progress, t0)
     }
 
     /// Runs on the given dynamics.
@@ -320,8 +325,8 @@ impl CollisionRun {
         self,
         mut dyn_: D,
         mut progress: impl FnMut(&Progress),
+        t0: Instant,
     ) -> Result<CollisionOutput> {
-        let t0 = Instant::now();
         let labels = self.scene.labels.clone();
         let n = labels.len();
         let n_a = self.scene.n_a;
@@ -433,6 +438,8 @@ impl CollisionRun {
         let rotation: DQuat = self.scene.rotation;
         let result = CollisionResult {
             code_version: code_version(),
+            v0_cm_s: v0,
+            seed: self.params.seed,
             outcome: outcome_detail.outcome,
             stop_reason,
             phi_from_rp: n_a as f64 * (self.constants.r0_cm / self.r_p_cm).powi(3),
@@ -588,7 +595,7 @@ pub(crate) mod tests {
         let run = CollisionRun::new(&p, params).unwrap();
         let ff = FreeFlight::new(run.scene(), run.dt_s());
         let mut calls = 0;
-        let out = run.run_with(ff, |_| calls += 1).unwrap();
+        let out = run.run_with(ff, |_| calls += 1, Instant::now()).unwrap();
         let r = &out.result;
         assert_eq!(r.stop_reason, StopReason::Separated);
         assert_eq!(r.outcome, crate::outcome::Outcome::Bounce);
