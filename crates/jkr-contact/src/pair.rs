@@ -517,6 +517,7 @@ mod tests {
         // the sum is exact up to rounding and the sub-critical start; tolerance 1e-4.
         let expected = c.e_roll_erg - c.k_r_dyn_cm * c.xi_crit_cm * c.xi_crit_cm;
         let rel = (diss.rolling_erg - expected) / expected;
+        eprintln!("quarter-turn rolling: {:e} erg vs E_roll - k_r xi_c^2 = {expected:e} erg ({rel:.1e}); sliding {:e}, twisting {:e}", diss.rolling_erg, diss.sliding_erg, diss.twisting_erg);
         assert!(
             rel.abs() < 1e-3,
             "rolling dissipation {} vs {expected}: {rel}",
@@ -550,6 +551,10 @@ mod tests {
         }
         let expected = c.k_s_dyn_cm * c.xi_s_crit_cm * (path - c.xi_s_crit_cm);
         let rel = (diss.sliding_erg - expected) / expected;
+        eprintln!(
+            "sliding path: {:e} erg vs {expected:e} erg ({rel:.1e}); rolling {:e}",
+            diss.sliding_erg, diss.rolling_erg
+        );
         assert!(
             rel.abs() < 2e-3,
             "sliding {} vs {expected}: {rel}",
@@ -581,6 +586,10 @@ mod tests {
         let phi_c = c.phi_t_crit_rad;
         let expected = c.k_t_erg * phi_c * (std::f64::consts::FRAC_PI_2 - phi_c);
         let rel = (diss.twisting_erg - expected) / expected;
+        eprintln!(
+            "twisting quarter turn: {:e} erg vs {expected:e} erg ({rel:.1e})",
+            diss.twisting_erg
+        );
         // Discrete excess per step: the sum of 1/2 k (phi^2 - phi_c^2) over steps gives
         // k phi_c path + O(dphi) relative.
         assert!(

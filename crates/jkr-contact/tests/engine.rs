@@ -122,6 +122,7 @@ proptest! {
         prop_assert!(dp <= 1e-12 * scale_p.max(1e-300), "momentum drift {dp:e} of {scale_p:e}");
         let l = e.ledger();
         let err = l.relative_error_since(&l0);
+        eprintln!("cluster n {n} v {v:.0} k_n {k_n}: ledger err {err:.2e}, momentum {:.1e}", dp / scale_p.max(1e-300));
         prop_assert!(err < 2e-2, "ledger error {err:e}: {l0:?} -> {l:?}");
         if damped {
             prop_assert!(l.dissipated_damping_erg >= 0.0);

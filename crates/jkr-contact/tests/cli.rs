@@ -1,0 +1,120 @@
+//! The `jkr-contact` binary: JSON keys with units, the pair command, errors with non-zero exit.
+
+use std::process::Command;
+
+fn cli(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_jkr-contact"))
+        .args(args)
+        .output()
+        .expect("run jkr-contact")
+}
+
+#[test]
+fn constants_json_has_every_constant_with_units() {
+    let out = cli(&["constants", "--material", "ice", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "a0_cm",
+        "f_c_dyn",
+        "delta_c_cm",
+        "delta_0_cm",
+        "e_roll_erg",
+        "e_break_erg",
+        "t_c_s",
+        "k_r_dyn_cm",
+        "k_s_dyn_cm",
+        "k_t_erg",
+        "m0_g",
+        "i0_g_cm2",
+        "xi_s_crit_cm",
+        "phi_t_crit_rad",
+        "e_star_dyn_cm2",
+        "g_star_dyn_cm2",
+        "v_stick_cm_s",
+    ] {
+        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
+    }
+    // physics.md §6.1: a0(ice) = 1.2371e-6 cm.
+    assert!((v["a0_cm"].as_f64().unwrap() / 1.2371e-6 - 1.0).abs() < 1e-4);
+    let table = cli(&["constants", "--material", "silicate"]);
+    assert!(table.status.success());
+    assert!(String::from_utf8_lossy(&table.stdout).contains("e_roll_erg"));
+}
+
+#[test]
+fn pair_reports_outcome_and_ledger() {
+    let out = cli(&[
+        "pair",
+        "--material",
+        "ice",
+        "--v-rel-cm-s",
+        "1000",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "bounce");
+    let after = v["v_rel_after_cm_s"].as_f64().unwrap();
+    // sqrt(1000^2 - 595.5^2) = 803.4 cm/s (physics.md §6.1), 1 %.
+    assert!((after / 803.4 - 1.0).abs() < 0.01, "{after}");
+    assert!(v["ledger"]["dissipated_breaking_erg"].as_f64().unwrap() > 0.0);
+    assert!(v["relative_energy_error"].as_f64().unwrap() < 1e-2);
+    let slow = cli(&[
+        "pair",
+        "--material",
+        "ice",
+        "--v-rel-cm-s",
+        "300",
+        "--k-n",
+        "0.1",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&slow.stdout).unwrap();
+    assert_eq!(v["outcome"], "stick");
+    assert!(v["ledger"]["dissipated_damping_erg"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn bad_input_exits_non_zero_with_the_value_named() {
+    for (args, needle) in [
+        (
+            vec!["constants", "--material", "unobtainium"],
+            "unobtainium",
+        ),
+        (
+            vec!["pair", "--material", "ice", "--v-rel-cm-s=-5", "--json"],
+            "v_rel_cm_s = -5",
+        ),
+        (
+            vec![
+                "pair",
+                "--material",
+                "ice",
+                "--v-rel-cm-s",
+                "100",
+                "--dt-over-tc",
+                "0.9",
+            ],
+            "dt_s",
+        ),
+        (
+            vec![
+                "pair",
+                "--material",
+                "ice",
+                "--v-rel-cm-s",
+                "100",
+                "--k-n=-1",
+            ],
+            "k_n = -1",
+        ),
+        (vec!["bench", "--threads", "0"], "--threads"),
+    ] {
+        let out = cli(&args);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(out.stdout.is_empty(), "nothing written for {args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
