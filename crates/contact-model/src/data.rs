@@ -301,6 +301,8 @@ mod tests {
         }
     }
 
+    /// Expected: rows read back bit-identical (CSV via ryu shortest round trip, JSON with
+    /// float_roundtrip); n_con_norm = 100/44^2 exactly to 1e-15 (r_p/r0 = 44).
     #[test]
     fn csv_and_json_round_trip_and_selection() {
         let dir = tempfile::tempdir().unwrap();
@@ -330,6 +332,8 @@ mod tests {
         assert!((pts[0].n_con_norm - 100.0 / 1936.0).abs() < 1e-15);
     }
 
+    /// Expected: issue 5 'Bad input': empty or malformed files and out-of-range values are errors
+    /// naming the row/line, the key and the allowed range (substring checks).
     #[test]
     fn bad_files_name_the_problem() {
         let dir = tempfile::tempdir().unwrap();

@@ -30,7 +30,8 @@ fn fails_with(args: &[&str], needles: &[&str]) {
     }
 }
 
-/// v0 and contact invert each other through the CLI; keys as issue 5 lists them.
+/// v0 and contact invert each other through the CLI to 1e-12 in a/r_p; keys as issue 5 lists
+/// them; v0 = 1e5 cm/s at phi_s = 0.1 is beyond v0_max = 2757.8 cm/s, hence saturated at 1.
 #[test]
 fn v0_contact_power_law_json() {
     let v = json(&[
@@ -95,6 +96,7 @@ fn v0_contact_power_law_json() {
     assert!(v2["v0_cm_s"].as_f64().unwrap() > 0.0);
 }
 
+/// Expected: the CSV header of docs/contact-model.md §8, K rows, exact decade end points.
 #[test]
 fn curve_csv_and_json() {
     let out = run(&[
@@ -136,6 +138,8 @@ fn curve_csv_and_json() {
     assert_eq!(j.as_array().unwrap().len(), 3);
 }
 
+/// Expected: noise-free synthetic data (C = 1.5, C_con = 0.72) fitted back to 1e-6 with
+/// sigma^2 < 1e-10; every figure is written and is SVG; MC and Table 2 commands succeed.
 #[test]
 fn synth_fit_figures_mc() {
     let dir = tempfile::tempdir().unwrap();
@@ -183,6 +187,8 @@ fn synth_fit_figures_mc() {
     assert!(String::from_utf8(t.stdout).unwrap().contains("10000"));
 }
 
+/// Expected: issue 5 'Bad input' list; the message names the value and the allowed range,
+/// the exit status is non-zero and nothing panics.
 #[test]
 fn bad_input_is_a_clear_error() {
     fails_with(
