@@ -80,6 +80,21 @@ proptest! {
         }
     }
 
+    /// The other direction, over a/r_p from 1e-12 to the end of the domain: a/r_p(v0(x)) = x
+    /// to max(1e-13/(d ln v0/d ln x), 8 ulp) relative in x (v0 is steep near phi_max, so x is well determined there).
+    #[test]
+    fn inverse_recovers_a_over_rp(ice: bool, phi_s in phi_s_strategy(), w in 0.0f64..1.0, c in log_uniform(0.3, 10.0)) {
+        let m = ContactModel::new(&material(ice), phi_s).unwrap().with_c(c).unwrap();
+        let x_max = m.saturation().a_over_rp_max;
+        let x = (1e-12f64.ln() + w * (x_max.ln() - 1e-12f64.ln())).exp().min(x_max);
+        let v0 = m.v0_cm_s(x).unwrap();
+        let s = m.contact(v0).unwrap();
+        prop_assert!(!s.saturated);
+        // |d ln x| = |d ln v0| / slope, slope >= 2; the solver stops at |d ln v0| <= 1e-13.
+        let tol = (1e-13 / m.log_slope(x).unwrap()).max(8.0 * f64::EPSILON);
+        prop_assert!((s.a_over_rp / x - 1.0).abs() <= tol, "x {} -> v0 {} -> {}", x, v0, s.a_over_rp);
+    }
+
     /// a/r_p increases with v0 (strictly while unsaturated) and decreases with phi_s.
     #[test]
     fn monotonic_in_v0_and_phi_s(ice: bool, phi_s in phi_s_strategy(), lv in -8.0f64..5.0, dl in 1e-6f64..2.0, dphi in 1e-6f64..0.5) {
