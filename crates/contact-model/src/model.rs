@@ -619,4 +619,29 @@ mod tests {
             assert!(rel(volume_loss_over_rp3(x).unwrap(), lit) < 1e-13);
         }
     }
+
+    /// Expected: the analytic d ln v0/d ln x (used by Newton and as the condition number) equals a
+    /// central difference with h = 1e-5 in ln x, to 1e-7 relative (truncation ~h^2).
+    #[test]
+    fn analytic_log_slope_matches_finite_difference() {
+        for model in [Model::One, Model::Two] {
+            for phi_s in [1e-3, 0.1, 0.3, 0.5] {
+                let m = ContactModel::new(&Material::ice(), phi_s)
+                    .unwrap()
+                    .with_model(model)
+                    .unwrap();
+                let x_max = m.saturation().a_over_rp_max;
+                for w in [1e-9, 1e-4, 0.1, 0.5, 0.9] {
+                    let x = w * x_max;
+                    let h: f64 = 1e-5;
+                    let fd = (m.ln_v0(x * h.exp()) - m.ln_v0(x * (-h).exp())) / (2.0 * h);
+                    let an = m.log_slope(x).unwrap();
+                    assert!(
+                        rel(an, fd) < 1e-7,
+                        "{model:?} phi {phi_s} x {x}: {an} vs {fd}"
+                    );
+                }
+            }
+        }
+    }
 }
