@@ -84,7 +84,7 @@ fn check(p: &PairCollision) -> Result<(), EngineError> {
         return Err(EngineError::Parameter {
             name: "dt_over_tc",
             value: p.dt_over_tc,
-            allowed: "(0, 0.5]",
+            allowed: "finite and > 0",
         });
     }
     Ok(())

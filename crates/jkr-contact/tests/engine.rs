@@ -100,9 +100,14 @@ fn restart_from_records_is_bit_identical() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 32,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
-    /// Issue 2 §3: random clusters (2-50 monomers, random velocities up to 10 m/s and spins)
+    /// Issue 2 §3: random ice or silicate clusters (2-50 monomers, random velocities up to
+    /// 10 m/s and spins)
     /// with k_n = 0 conserve linear momentum to rounding (forces are pairwise antisymmetric)
     /// and the ledger total to 2e-2 of its scale (O(dt^2) Verlet error plus O(F_c^2 dt^2/mu)
     /// per make/break event; typical 1e-4..1e-3); with k_n > 0 the same holds once the
@@ -110,8 +115,9 @@ proptest! {
     #[test]
     fn random_clusters_conserve_momentum_and_ledger(
         n in 2usize..50, seed in 0u64..1_000_000, v in 1.0f64..1000.0, damped in proptest::bool::ANY,
+        silicate in proptest::bool::ANY,
     ) {
-        let m = Material::ice();
+        let m = if silicate { Material::silicate() } else { Material::ice() };
         let k_n = if damped { 0.1 } else { 0.0 };
         let mut e = cluster(&m, n, seed, v, k_n);
         let p0 = momentum(&e);
@@ -122,7 +128,7 @@ proptest! {
         prop_assert!(dp <= 1e-12 * scale_p.max(1e-300), "momentum drift {dp:e} of {scale_p:e}");
         let l = e.ledger();
         let err = l.relative_error_since(&l0);
-        eprintln!("cluster n {n} v {v:.0} k_n {k_n}: ledger err {err:.2e}, momentum {:.1e}", dp / scale_p.max(1e-300));
+        eprintln!("cluster {} n {n} v {v:.0} k_n {k_n}: ledger err {err:.2e}, momentum {:.1e}", m.name, dp / scale_p.max(1e-300));
         prop_assert!(err < 2e-2, "ledger error {err:e}: {l0:?} -> {l:?}");
         if damped {
             prop_assert!(l.dissipated_damping_erg >= 0.0);

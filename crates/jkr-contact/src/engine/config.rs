@@ -9,10 +9,12 @@ use crate::{MaterialConstants, MaterialError};
 /// sticking threshold and of the ledger error (docs/validation.md, "dt choice").
 pub const DEFAULT_DT_OVER_TC: f64 = 0.05;
 
-/// Largest accepted time step as a fraction of t_c. Velocity Verlet is stable for
-/// omega_max dt < 2; the stiffest mode is the coupled sliding/rotation mode with
-/// omega t_c ~ 2.2 at equilibrium and higher under compression (docs/validation.md).
-pub const MAX_DT_OVER_TC: f64 = 0.5;
+/// Largest accepted time step as a fraction of t_c. Measured (docs/validation.md): spinning
+/// 50-monomer clusters go unstable at dt = 0.6 t_c (silicate) and 0.7 t_c (ice), the ledger
+/// error is already 10 % (silicate) at 0.4 t_c; the limit keeps a factor 2 from instability.
+/// (Velocity Verlet is stable for omega_max dt < 2; the stiffest mode, coupled sliding and
+/// rotation, has omega t_c ~ 2.2 at equilibrium and more under compression.)
+pub const MAX_DT_OVER_TC: f64 = 0.3;
 
 /// Deepest initial overlap accepted, in units of delta_0 (the a(delta) inversion is validated
 /// up to this compression, and deeper overlaps mean the input is not a monomer packing).
@@ -97,7 +99,7 @@ pub enum EngineError {
     #[error(transparent)]
     Material(#[from] MaterialError),
     /// Time step outside (0, MAX_DT_OVER_TC t_c].
-    #[error("time step dt_s = {dt_s:e} s is out of range: allowed (0, {max_s:e}] s (= {MAX_DT_OVER_TC} t_c; velocity Verlet stability)")]
+    #[error("time step dt_s = {dt_s:e} s is out of range: allowed (0, {max_s:e}] s (= {MAX_DT_OVER_TC} t_c; stability limit)")]
     TimeStep {
         /// Requested time step.
         dt_s: f64,
