@@ -43,33 +43,44 @@ fn measures(out: &Path, grid: &Grid) -> Vec<(String, CollisionMeasure)> {
         .collect()
 }
 
-/// The xtask binary next to this test's binary (target/<profile>/xtask), built on demand.
-fn xtask_bin() -> PathBuf {
-    let exe = std::env::current_exe().expect("current exe");
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/<profile>");
-    let bin = dir.join(format!("xtask{}", std::env::consts::EXE_SUFFIX));
-    // Same profile as this test (the test profile shares the dev profile's artifacts).
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .args(["build", "-p", "xtask", "--bin", "xtask"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .status()
-        .expect("cargo build -p xtask");
-    assert!(status.success(), "cargo build -p xtask failed");
-    assert!(bin.is_file(), "{} missing", bin.display());
-    bin
+/// Env var that turns [`child_sweep_process`] into a sweep process: `OUT` or `OUT|K/N`.
+const CHILD: &str = "PEBBLE_SWEEP_SMOKE_CHILD";
+
+/// Starts this test binary again as a separate process that runs one sweep (the shards and
+/// the kill test need real processes; re-running the test binary needs no nested cargo build).
+fn spawn_sweep(out: &Path, shard: Option<&str>) -> Child {
+    let arg = match shard {
+        Some(s) => format!("{}|{s}", out.display()),
+        None => out.display().to_string(),
+    };
+    Command::new(std::env::current_exe().expect("current exe"))
+        .args([
+            "child_sweep_process",
+            "--exact",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(CHILD, arg)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn child sweep")
 }
 
-fn spawn_sweep(bin: &Path, out: &Path, extra: &[&str]) -> Child {
-    Command::new(bin)
-        .args(["sweep", "--preset", "smoke", "--threads", "1", "--quiet", "--out"])
-        .arg(out)
-        .args(extra)
-        .spawn()
-        .expect("spawn xtask")
+/// Not a test on its own: a no-op unless [`CHILD`] is set, then one sweep process.
+#[test]
+fn child_sweep_process() {
+    let Ok(arg) = std::env::var(CHILD) else {
+        return;
+    };
+    let (out, shard) = match arg.split_once('|') {
+        Some((o, s)) => (PathBuf::from(o), s.parse::<Shard>().expect("shard")),
+        None => (PathBuf::from(arg), Shard::ALL),
+    };
+    let (src, cfg) = smoke();
+    let mut o = opts(&out);
+    o.shard = shard;
+    o.threads = Some(1);
+    runner::run_sweep(&src, &cfg, &o, &CrateStages).expect("child sweep");
 }
 
 #[test]
@@ -105,26 +116,44 @@ fn smoke_sweep_end_to_end_resume_and_shards() {
         assert!(a.join(f).is_file(), "{f} missing");
     }
     let index = std::fs::read_to_string(a.join("report/index.md")).expect("index.md");
-    for needle in ["Fitted constants", "| C |", "Every point", "Comet 67P", "monomer-steps"] {
+    for needle in [
+        "Fitted constants",
+        "| C |",
+        "Every point",
+        "Comet 67P",
+        "monomer-steps",
+    ] {
         assert!(index.contains(needle), "index.md lacks {needle:?}");
     }
     for p in &grid.points {
         let dir = a.join("points").join(p.id());
-        assert!(dir.join("result.json").is_file(), "{} has no result", p.id());
+        assert!(
+            dir.join("result.json").is_file(),
+            "{} has no result",
+            p.id()
+        );
     }
     let first = measures(&a, &grid);
     eprintln!("smoke run: {:.1} s", t0.elapsed().as_secs_f64());
 
     // 2. A finished sweep rerun does nothing.
     let again = runner::run_sweep(&src, &cfg, &opts(&a), &stages).expect("rerun");
-    assert!(matches!(again, Outcome::NothingToDo { .. }), "rerun did work: {again:?}");
+    assert!(
+        matches!(again, Outcome::NothingToDo { .. }),
+        "rerun did work: {again:?}"
+    );
 
     // 3. Resume after a kill: one point's result gone and a half-written temp folder left,
     //    as a sweep killed while that point was in flight leaves them. Only it is rerun, and it
     //    comes back with the same numbers.
     let victim = grid.points[0].id();
-    let keep = a.join("points").join(grid.points[1].id()).join("result.json");
-    let keep_mtime = std::fs::metadata(&keep).and_then(|m| m.modified()).expect("mtime");
+    let keep = a
+        .join("points")
+        .join(grid.points[1].id())
+        .join("result.json");
+    let keep_mtime = std::fs::metadata(&keep)
+        .and_then(|m| m.modified())
+        .expect("mtime");
     std::fs::remove_dir_all(a.join("points").join(&victim)).expect("remove victim");
     let half = a.join("points").join(format!("{victim}.tmp-all"));
     std::fs::create_dir_all(&half).expect("temp folder");
@@ -132,32 +161,40 @@ fn smoke_sweep_end_to_end_resume_and_shards() {
     runner::run_sweep(&src, &cfg, &opts(&a), &stages).expect("resume");
     assert!(!half.exists(), "the killed run's temp folder is cleaned up");
     assert_eq!(
-        std::fs::metadata(&keep).and_then(|m| m.modified()).expect("mtime"),
+        std::fs::metadata(&keep)
+            .and_then(|m| m.modified())
+            .expect("mtime"),
         keep_mtime,
         "a finished point was redone"
     );
     assert_eq!(measures(&a, &grid), first, "resumed point differs");
 
     // 4. Two shards as two processes writing one folder (as on shared storage), then
-    //    --merge: the same points as the unsharded run.
-    let bin = xtask_bin();
+    //    --merge: the same points as the unsharded run (which ran on 2 threads, the shards on 1).
     let b = tmp.path().join("b");
     let mut kids: Vec<Child> = (1..=2)
-        .map(|k| spawn_sweep(&bin, &b, &["--shard", &format!("{k}/2")]))
+        .map(|k| spawn_sweep(&b, Some(&format!("{k}/2"))))
         .collect();
     for kid in &mut kids {
         assert!(kid.wait().expect("wait").success(), "a shard failed");
     }
-    assert!(!b.join("report/index.md").exists(), "shards do not build the report");
+    assert!(
+        !b.join("report/index.md").exists(),
+        "shards do not build the report"
+    );
     let merged = runner::run_merge(&b, true, Some(2), &stages).expect("merge");
     assert!(matches!(merged, Outcome::Report(_)));
-    assert_eq!(measures(&b, &grid), first, "sharded + merged differs from unsharded");
+    assert_eq!(
+        measures(&b, &grid),
+        first,
+        "sharded + merged differs from unsharded"
+    );
     let fit = |d: &Path| std::fs::read_to_string(d.join("results/fit-data.csv")).expect("fit data");
     assert_eq!(fit(&a), fit(&b));
 
     // 5. A real kill: start a sweep process, kill it once a point has finished, rerun.
     let c = tmp.path().join("c");
-    let mut kid = spawn_sweep(&bin, &c, &[]);
+    let mut kid = spawn_sweep(&c, None);
     let deadline = Instant::now() + Duration::from_secs(120);
     let done = |d: &Path| {
         std::fs::read_dir(d.join("points"))
@@ -188,7 +225,9 @@ fn smoke_sweep_end_to_end_resume_and_shards() {
 
 #[test]
 fn bad_inputs_fail_cleanly() {
-    let e = ConfigSource::locate("no-such-preset").unwrap_err().to_string();
+    let e = ConfigSource::locate("no-such-preset")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("unknown preset"), "{e}");
 
     // A folder made by another config is refused, and --force moves it aside.
@@ -201,7 +240,7 @@ fn bad_inputs_fail_cleanly() {
 
     // Malformed config: the key and the line are named.
     let bad = tmp.path().join("bad.toml");
-    std::fs::write(&bad, src.text.replace("max_steps = ", "max_steps = -")).expect("write");
+    std::fs::write(&bad, src.text.replace("\nmax_steps = ", "\nmax_steps = -")).expect("write");
     let err = ConfigSource::locate(&bad.display().to_string())
         .expect("file exists")
         .parse()
@@ -213,5 +252,8 @@ fn bad_inputs_fail_cleanly() {
         .position(|l| l.starts_with("max_steps"))
         .expect("max_steps line")
         + 1;
-    assert!(err.contains("collision.max_steps") && err.contains(&format!(":{line}:")), "{err}");
+    assert!(
+        err.contains("collision.max_steps") && err.contains(&format!(":{line}:")),
+        "{err}"
+    );
 }

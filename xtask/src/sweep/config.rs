@@ -90,6 +90,10 @@ struct RawPebbles {
     chain_compression: bool,
     #[serde(default)]
     dt_over_tc: Option<Spanned<f64>>,
+    #[serde(default)]
+    relax_max_steps: Option<Spanned<i64>>,
+    #[serde(default)]
+    relax_kinetic_tolerance: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -183,6 +187,11 @@ pub struct PebbleConfig {
     /// Time step of compression and relaxation (fraction of t_c); `None`: aggregate-gen's
     /// default.
     pub dt_over_tc: Option<f64>,
+    /// Cap on the steps of each relaxation (after compression, after carving); `None`:
+    /// aggregate-gen's default.
+    pub relax_max_steps: Option<u64>,
+    /// Relaxation ends when E_kin / N < this x E_roll; `None`: aggregate-gen's default.
+    pub relax_kinetic_tolerance: Option<f64>,
 }
 
 /// How each collision is run.
@@ -435,6 +444,15 @@ impl Validator<'_> {
             )?,
             chain_compression: p.chain_compression,
             dt_over_tc: self.opt_positive(&p.dt_over_tc, "pebbles.dt_over_tc")?,
+            relax_max_steps: p
+                .relax_max_steps
+                .as_ref()
+                .map(|s| self.count(s, "pebbles.relax_max_steps", 1))
+                .transpose()?,
+            relax_kinetic_tolerance: self.opt_positive(
+                &p.relax_kinetic_tolerance,
+                "pebbles.relax_kinetic_tolerance",
+            )?,
         };
 
         let c = &raw.collision;

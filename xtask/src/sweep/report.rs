@@ -288,12 +288,27 @@ pub fn build(
         Err(e) => notes.push(format!("comet 67P: {e}")),
     }
 
+    // The model's a/r_p at each point's v0 (fitted C), for the table.
+    let model_at: Vec<Option<f64>> = points
+        .iter()
+        .map(|p| {
+            let m = cfg
+                .materials
+                .iter()
+                .find(|m| m.material.name == p.material)?;
+            let curve = stages
+                .model_curve(&m.material, p.phi_s, c, c_con, &[p.v0_cm_s])
+                .ok()?;
+            curve.first().map(|m| m.a_over_rp)
+        })
+        .collect();
     let wall_s: f64 = runs.iter().map(|r| r.wall_s).sum();
     let monomer_steps = points.iter().map(|p| p.monomer_steps).sum::<f64>()
         + pebbles.iter().map(|p| p.info.monomer_steps).sum::<f64>();
     let md = index_md(IndexInputs {
         cfg,
         points: &points,
+        model_at: &model_at,
         pebbles: &pebbles,
         runs: &runs,
         fits: &fits,
@@ -516,7 +531,7 @@ fn draw_figures(
                 figs.push((
                     file,
                     format!(
-                        "Fig. 8 / Appendix C: sigma^2 against {}; minimum {:.3} at {:.3}                          (paper: {} at {}).",
+                        "Fig. 8 / Appendix C: sigma^2 against {}; minimum {:.3} at {:.3} (paper: {} at {}).",
                         k.symbol(),
                         f.sigma2_min,
                         f.best,
@@ -537,6 +552,7 @@ fn draw_figures(
 struct IndexInputs<'a> {
     cfg: &'a SweepConfig,
     points: &'a [PointResult],
+    model_at: &'a [Option<f64>],
     pebbles: &'a [PebbleRecord],
     runs: &'a [RunRecord],
     fits: &'a [(FitKind, Result<FitOutcome, String>)],
@@ -628,20 +644,24 @@ fn index_md(x: IndexInputs<'_>) -> String {
     let _ = writeln!(s, "## Every point\n");
     let _ = writeln!(
         s,
-        "Model columns at C = {:.3}, C_con = {:.3}. Also in `../results/points.csv` and \
+        "The model column is a/r_p from Eqs. 6 and 14 at the fitted C = {:.3} (C_con = {:.3}; \
+         '-' where the model saturates). Also in `../results/points.csv` and \
          `../results/points.json`.\n",
         x.c, x.c_con
     );
     let _ = writeln!(
         s,
-        "| material | phi_s | pebble | v0 (cm/s) | outcome | a/r_p | err | N_con | N_con (r_p/r0)^-2 | r_p (um) | monomers | steps | wall (s) |"
+        "| material | phi_s | pebble | v0 (cm/s) | outcome | a/r_p | err | model | N_con | N_con (r_p/r0)^-2 | r_p (um) | monomers | steps | wall (s) |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for p in x.points {
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (p, model) in x.points.iter().zip(x.model_at) {
         let m = &p.measure;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {} | {:.4} | {:.3} | {} | {} | {:.1} |",
+            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.4} | {:.3} | {} | {} | {:.1} |",
             p.material,
             p.phi_s,
             p.pebble_kind.tag(),
@@ -649,6 +669,7 @@ fn index_md(x: IndexInputs<'_>) -> String {
             m.outcome,
             m.a_over_rp,
             m.a_over_rp_err,
+            model.map_or("-".to_string(), |x| format!("{x:.4}")),
             m.n_con,
             m.n_con_norm,
             m.r_p_cm * 1e4,
@@ -688,13 +709,41 @@ fn index_md(x: IndexInputs<'_>) -> String {
         Ok(v) => {
             let _ = writeln!(
                 s,
-                "From comet67p (paper Sect. 5; also `../results/comet67p.json`):\n"
+                "From comet67p with the paper's 67P parameters (Sect. 5; the full summary is \
+                 `../results/comet67p.json`).\n"
             );
             let _ = writeln!(
                 s,
-                "```json\n{}\n```",
-                serde_json::to_string_pretty(v).unwrap_or_default()
+                "| pebbles | phi_p min | a/r_p range | largest phi_p with v0 below {} cm/s | \
+                 largest r_bounce (um) | P_c (Pa) |",
+                v.pointer("/materials/0/v0_threshold_cm_s")
+                    .and_then(|x| x.as_f64())
+                    .map_or("the threshold".to_string(), |x| x.to_string())
             );
+            let _ = writeln!(s, "|---|---|---|---|---|---|");
+            let num = |m: &serde_json::Value, k: &str, prec: usize| {
+                m.get(k)
+                    .and_then(|x| x.as_f64())
+                    .map_or("-".to_string(), |x| format!("{x:.prec$}"))
+            };
+            for m in v
+                .get("materials")
+                .and_then(|x| x.as_array())
+                .into_iter()
+                .flatten()
+            {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} - {} | {} | {} | {} |",
+                    m.get("material").and_then(|x| x.as_str()).unwrap_or("?"),
+                    num(m, "phi_p_min", 3),
+                    num(m, "a_over_rp_min", 4),
+                    num(m, "a_over_rp_max", 4),
+                    num(m, "phi_p_max_v0_below_threshold", 3),
+                    num(m, "r_bounce_max_um", 0),
+                    num(m, "p_c_pa", 0)
+                );
+            }
             let _ = writeln!(
                 s,
                 "\nPaper: a/r_p 0.002-0.02 (ice), 0.005-0.09 (silicate); v0 below ~10 cm/s for \

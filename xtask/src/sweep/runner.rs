@@ -678,7 +678,7 @@ impl<'a> Runner<'a> {
                     let id = self.pebble_key(mi, phi, kind).id();
                     if !self.unit_done(&id) {
                         let info = self.unit(&id, "carve", None, |dir| {
-                            self.stages.carve(&cell_file, kind, dir)
+                            self.stages.carve(&cell_file, kind, &self.cfg.pebbles, dir)
                         })?;
                         units += 1;
                         ms += info.monomer_steps;
@@ -869,6 +869,7 @@ mod tests {
             &self,
             input: &Path,
             kind: PebbleKind,
+            _: &PebbleConfig,
             out: &Path,
         ) -> Result<PebbleInfo, StageError> {
             let prev = std::fs::read_to_string(input).unwrap();

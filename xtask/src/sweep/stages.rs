@@ -222,6 +222,7 @@ pub trait Stages: Sync {
         &self,
         input: &Path,
         kind: PebbleKind,
+        cfg: &PebbleConfig,
         out_dir: &Path,
     ) -> Result<PebbleInfo, StageError>;
 
@@ -290,6 +291,21 @@ fn info_of(agg: &aggregate_gen::Aggregate, wall_s: f64, monomer_steps: f64) -> P
     }
 }
 
+/// aggregate-gen's relaxation defaults with the config's overrides.
+fn relax_params(cfg: &PebbleConfig) -> aggregate_gen::RelaxParams {
+    let mut r = aggregate_gen::RelaxParams::default();
+    if let Some(dt) = cfg.dt_over_tc {
+        r.dt_over_tc = dt;
+    }
+    if let Some(n) = cfg.relax_max_steps {
+        r.max_steps = n.max(r.min_steps);
+    }
+    if let Some(k) = cfg.relax_kinetic_tolerance {
+        r.kinetic_tolerance = k;
+    }
+    r
+}
+
 fn read_aggregate(
     stage: &'static str,
     path: &Path,
@@ -342,29 +358,63 @@ impl Stages for CrateStages {
 
     fn compress(
         &self,
-        _input: &Path,
-        _phi_s: f64,
-        _cfg: &PebbleConfig,
-        _out_dir: &Path,
+        input: &Path,
+        phi_s: f64,
+        cfg: &PebbleConfig,
+        out_dir: &Path,
     ) -> Result<PebbleInfo, StageError> {
-        Err(StageError::NotAvailable {
-            stage: "compress",
-            krate: "aggregate-gen",
-            api: "periodic compression",
-        })
+        let fail = |e: aggregate_gen::AggregateError| StageError::failed("compress", e);
+        let t = Instant::now();
+        let agg = read_aggregate("compress", input)?;
+        let mut p = aggregate_gen::CompressParams::new(phi_s);
+        p.strain_rate = cfg.compression_strain_rate;
+        if let Some(dt) = cfg.dt_over_tc {
+            p.dt_over_tc = dt;
+        }
+        p.relax = Some(relax_params(cfg));
+        let (cell, curve) = aggregate_gen::compress(&agg, &p).map_err(fail)?;
+        if !curve.reached_target {
+            return Err(StageError::failed(
+                "compress",
+                format!("stopped before reaching phi_s = {phi_s}"),
+            ));
+        }
+        cell.write(&out_dir.join(AGGREGATE_FILE)).map_err(fail)?;
+        curve
+            .write_csv(&out_dir.join("pressure.csv"))
+            .map_err(fail)?;
+        let steps = curve.compression_steps + curve.relax.map_or(0, |r| r.steps);
+        Ok(info_of(
+            &cell,
+            t.elapsed().as_secs_f64(),
+            (cell.monomers() as u64 * steps) as f64,
+        ))
     }
 
     fn carve(
         &self,
-        _input: &Path,
-        _kind: PebbleKind,
-        _out_dir: &Path,
+        input: &Path,
+        kind: PebbleKind,
+        cfg: &PebbleConfig,
+        out_dir: &Path,
     ) -> Result<PebbleInfo, StageError> {
-        Err(StageError::NotAvailable {
-            stage: "carve",
-            krate: "aggregate-gen",
-            api: "carving / merge-eight",
-        })
+        let fail = |e: aggregate_gen::AggregateError| StageError::failed("carve", e);
+        let t = Instant::now();
+        let cell = read_aggregate("carve", input)?;
+        let p = aggregate_gen::CarveParams {
+            merge_eight: kind == PebbleKind::EightCell,
+            relax: Some(relax_params(cfg)),
+        };
+        let (pebble, report) =
+            aggregate_gen::carve_with_progress(&cell, &p, &mut aggregate_gen::NoProgress)
+                .map_err(fail)?;
+        pebble.write(&out_dir.join(AGGREGATE_FILE)).map_err(fail)?;
+        let steps = report.relax.map_or(0, |r| r.steps);
+        Ok(info_of(
+            &pebble,
+            t.elapsed().as_secs_f64(),
+            (report.carved_monomers as u64 * steps) as f64,
+        ))
     }
 
     fn collide(

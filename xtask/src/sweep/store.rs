@@ -60,6 +60,12 @@ pub enum StoreError {
     /// `--merge` on a folder that was never a sweep.
     #[error("{0} is not a sweep results folder (no manifest.json)")]
     NotASweep(PathBuf),
+    /// `--out` names a non-empty folder that is not a sweep.
+    #[error(
+        "{0} is not empty and is not a sweep results folder (no manifest.json); use another \
+         --out, or --force to move it aside and start fresh"
+    )]
+    NotEmpty(PathBuf),
 }
 
 /// Attaches the path to an I/O error.
@@ -149,14 +155,19 @@ impl Store {
                     .unwrap_or_else(|| root.with_extension("stale"));
                 io(root, fs::rename(root, &aside))?;
             }
-        } else if root.is_dir() && io(root, fs::read_dir(root))?.next().is_some() && !force {
+        } else if root.is_dir() && has_visible_entries(root)? {
             // A non-empty folder that is not a sweep: do not scatter results into it.
-            return Err(StoreError::NotASweep(root.to_path_buf()));
+            if !force {
+                return Err(StoreError::NotEmpty(root.to_path_buf()));
+            }
+            let aside = (1..)
+                .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
+                .find(|p| !p.exists())
+                .unwrap_or_else(|| root.with_extension("stale"));
+            io(root, fs::rename(root, &aside))?;
         }
-        for sub in ["pebbles", "points", "runs"] {
-            let p = root.join(sub);
-            io(&p, fs::create_dir_all(&p))?;
-        }
+        // The manifest first: a second shard starting at the same moment on shared storage
+        // then finds a sweep folder (or an empty one), never a half-made one.
         if !mpath.is_file() {
             write_json(
                 &mpath,
@@ -167,6 +178,10 @@ impl Store {
                     created_by: format!("xtask {}", env!("CARGO_PKG_VERSION")),
                 },
             )?;
+        }
+        for sub in ["pebbles", "points", "runs"] {
+            let p = root.join(sub);
+            io(&p, fs::create_dir_all(&p))?;
         }
         Ok(store)
     }
@@ -235,6 +250,17 @@ impl Store {
         }
         Ok(n)
     }
+}
+
+/// Whether `dir` holds anything but dot-files (the temp files of an atomic write in progress).
+fn has_visible_entries(dir: &Path) -> Result<bool, StoreError> {
+    for entry in io(dir, fs::read_dir(dir))? {
+        let entry = io(dir, entry)?;
+        if !entry.file_name().to_string_lossy().starts_with('.') {
+            return Ok(true);
+        }
+    }
+    Ok(false)
 }
 
 /// A unit of work being computed in a temp folder next to its final place.
