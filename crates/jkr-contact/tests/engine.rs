@@ -409,3 +409,47 @@ fn bad_input_is_rejected_with_named_errors() {
     assert!(ok.set_k_n(-1.0).is_err());
     assert!(ok.set_k_n(0.1).is_ok());
 }
+
+/// `set_box_side` with a jump of the side: monomers beyond the new side are wrapped, their
+/// contacts' image cells re-expressed (the contact survives) and the work of the jump is
+/// booked to first order.
+#[test]
+fn box_side_jump_wraps_and_keeps_contacts() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let l = 10.0 * c.r0_cm;
+    let d = 2.0 * c.r0_cm - c.delta_0_cm;
+    // Monomer 0 sits 1e-3 r0 below the upper x face, bonded to 1 through the face.
+    let x0 = l - 1e-3 * c.r0_cm;
+    let pos = vec![
+        DVec3::new(x0, 0.5 * l, 0.5 * l),
+        DVec3::new(x0 + d - l, 0.5 * l, 0.5 * l),
+    ];
+    let mut e = Engine::new(
+        &m,
+        pos,
+        vec![DVec3::ZERO; 2],
+        vec![DVec3::ZERO; 2],
+        vec![],
+        EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
+    )
+    .unwrap();
+    assert_eq!(e.contacts()[0].shift, [1, 0, 0]);
+    let l0 = e.ledger();
+    // Shrink by 2e-3 r0 in one jump: monomer 0 now lies beyond L and is wrapped.
+    let new_side = l - 2e-3 * c.r0_cm;
+    e.set_box_side(new_side, 0.0).unwrap();
+    assert_eq!(e.box_side_cm(), Some(new_side));
+    let x = e.positions()[0];
+    assert!(x.x < 1.01e-3 * c.r0_cm && x.x >= 0.0, "{x}");
+    let cs = e.contacts();
+    assert_eq!(cs.len(), 1);
+    assert_eq!(cs[0].shift, [0, 0, 0]);
+    // The pair is compressed by the jump (2e-3 r0 = 0.2 delta_0): it rings, the energy stays
+    // bounded and the boundary term balances the ledger to first order in the jump.
+    e.run(2000);
+    assert_eq!(e.contact_count(), 1);
+    let err = e.ledger().relative_error_since(&l0);
+    assert!(e.ledger().boundary_work_erg > 0.0);
+    assert!(err < 0.05, "{err}");
+}

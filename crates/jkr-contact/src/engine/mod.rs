@@ -353,7 +353,10 @@ impl Engine {
     fn insert_contacts(&mut self, records: &[ContactRecord]) -> Result<(), EngineError> {
         for r in records {
             let delta = 2.0 * self.c.r0_cm - self.separation(r.i, r.j, r.shift).length();
-            if delta.is_nan() || delta < -self.c.delta_c_cm {
+            // A contact exported at the break point may come back a rounding error beyond it
+            // (unwrapped or rotated copies): accept 1e-6 delta_c of slack; it breaks in the
+            // first step.
+            if delta.is_nan() || delta < -self.c.delta_c_cm * (1.0 + 1e-6) {
                 return Err(EngineError::ContactTooFar {
                     i: r.i,
                     j: r.j,
