@@ -15,21 +15,33 @@ fn main() {
     let dir = PathBuf::from(&args[3]);
     std::fs::create_dir_all(&dir).unwrap();
     let agg = bcca(n, seed, &Material::ice()).unwrap();
+    // Optional time step: DT=0.1 in the environment (default: the engine's 0.05 t_c).
+    let dt: Option<f64> = std::env::var("DT").ok().map(|s| s.parse().expect("DT"));
     for rate in &args[4..] {
         let cv: f64 = rate.parse().expect("rate");
         let mut p = CompressParams::new(phi);
         p.strain_rate = cv;
+        if let Some(dt) = dt {
+            p.dt_over_tc = dt;
+        }
         let t = Instant::now();
         let (out, curve) = compress(&agg, &p).unwrap();
         let wall = t.elapsed().as_secs_f64();
         curve
-            .write_csv(&dir.join(format!("pressure_N{n}_s{seed}_cv{rate}.csv")))
+            .write_csv(&dir.join(format!(
+                "pressure_N{n}_s{seed}_cv{rate}_dt{}.csv",
+                p.dt_over_tc
+            )))
             .unwrap();
-        out.write(&dir.join(format!("compressed_N{n}_s{seed}_cv{rate}.json")))
-            .unwrap();
+        out.write(&dir.join(format!(
+            "compressed_N{n}_s{seed}_cv{rate}_dt{}.json",
+            p.dt_over_tc
+        )))
+        .unwrap();
         let info = out.info();
         println!(
-            "N={n} seed={seed} C_v={cv:e} phi={:.5} steps={} relax_steps={} relax_converged={} wall_s={wall:.1} coordination={:.3}",
+            "N={n} seed={seed} C_v={cv:e} dt={} phi={:.5} steps={} relax_steps={} relax_converged={} wall_s={wall:.1} coordination={:.3}",
+            p.dt_over_tc,
             info.filling_factor,
             curve.compression_steps,
             curve.relax.map_or(0, |r| r.steps),

@@ -20,7 +20,7 @@ use crate::neighbors::close_pairs;
 use crate::progress::{NoProgress, Progress};
 use crate::sim::{
     check_dt, engine_error, engine_for, relax_in_place, remove_drift, store_state, RelaxParams,
-    RelaxReport, DEFAULT_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
+    RelaxReport, PREPARATION_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
 };
 
 /// Densest filling factor of the T23 formula (paper Eq. 5), sqrt(2) pi / 6 (fcc packing).
@@ -74,7 +74,7 @@ impl CompressParams {
             target_filling_factor,
             strain_rate: DEFAULT_STRAIN_RATE,
             k_n: PREPARATION_K_N,
-            dt_over_tc: DEFAULT_DT_OVER_TC,
+            dt_over_tc: PREPARATION_DT_OVER_TC,
             initial_box_over_diameter: 1.0,
             pressure_window_ln_phi: 0.01,
             sample_every_steps: 10,

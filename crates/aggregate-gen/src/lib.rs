@@ -43,8 +43,8 @@ pub use jkr_contact::engine::ContactRecord;
 pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, ImportOptions};
 pub use progress::{NoProgress, Progress};
 pub use sim::{
-    relax, relax_with_progress, RelaxParams, RelaxReport, DEFAULT_DT_OVER_TC,
-    DEFAULT_KINETIC_TOLERANCE, PREPARATION_K_N, SEGMENT_STEPS,
+    relax, relax_with_progress, RelaxParams, RelaxReport, DEFAULT_KINETIC_TOLERANCE,
+    PREPARATION_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
 };
 pub use vtk::{vtp_string, write_vtp};
 pub use xyz::{read_xyz, LengthUnit};

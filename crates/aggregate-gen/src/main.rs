@@ -104,7 +104,7 @@ struct CompressArgs {
     #[arg(long, default_value_t = aggregate_gen::PREPARATION_K_N)]
     k_n: f64,
     /// Time step in units of t_c.
-    #[arg(long, default_value_t = aggregate_gen::DEFAULT_DT_OVER_TC)]
+    #[arg(long, default_value_t = aggregate_gen::PREPARATION_DT_OVER_TC)]
     dt_over_tc: f64,
     /// Stop after this many steps and write a checkpoint to --out; running `compress` on it
     /// with the same options continues the run bit-identically.
@@ -326,6 +326,7 @@ fn compress_cmd(args: CompressArgs, progress: &mut CliProgress) -> Result<(), Ag
     params.max_steps = args.max_steps;
     params.relax = (!args.no_relax).then(|| RelaxParams {
         kinetic_tolerance: args.relax_tolerance,
+        dt_over_tc: args.dt_over_tc,
         ..RelaxParams::default()
     });
     let (out, curve) = compress_with_progress(&input, &params, progress)?;

@@ -22,8 +22,10 @@ use crate::progress::{NoProgress, Progress};
 /// Steps between engine rebuilds (restart points). Rebuilding costs about one step.
 pub const SEGMENT_STEPS: u64 = 1000;
 
-/// Default time step in units of t_c: the engine's validated default (docs/validation.md).
-pub const DEFAULT_DT_OVER_TC: f64 = jkr_contact::engine::DEFAULT_DT_OVER_TC;
+/// Time step of compression and relaxation, in units of t_c: twice the engine's collision
+/// default (0.05). Quasi-static preparation with k_n = 0.1 gives the same P(phi) at 0.1 t_c as
+/// at 0.05 t_c within the seed scatter (docs/validation.md, aggregate-gen), at half the cost.
+pub const PREPARATION_DT_OVER_TC: f64 = 0.1;
 
 /// Damping coefficient used while preparing pebbles (paper §2.2: k_n = 0.1).
 pub const PREPARATION_K_N: f64 = 0.1;
@@ -181,7 +183,7 @@ impl Default for RelaxParams {
     fn default() -> Self {
         Self {
             k_n: PREPARATION_K_N,
-            dt_over_tc: DEFAULT_DT_OVER_TC,
+            dt_over_tc: PREPARATION_DT_OVER_TC,
             kinetic_tolerance: DEFAULT_KINETIC_TOLERANCE,
             min_steps: 2 * SEGMENT_STEPS,
             max_steps: 200 * SEGMENT_STEPS,

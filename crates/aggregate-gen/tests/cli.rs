@@ -1,0 +1,301 @@
+//! The `aggregate-gen` binary: every subcommand of issue 3 §7 end to end on tiny inputs, and
+//! bad input (clear message, non-zero exit, nothing half-written).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_aggregate-gen"))
+}
+
+fn run(args: &[&str], dir: &Path) -> Output {
+    bin().args(args).current_dir(dir).output().unwrap()
+}
+
+fn ok(args: &[&str], dir: &Path) -> String {
+    let out = run(args, dir);
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn fails(args: &[&str], dir: &Path) -> String {
+    let out = run(args, dir);
+    assert!(!out.status.success(), "{args:?} should fail");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+/// Nothing but the listed files in `dir` (no temp files left behind).
+fn only_files(dir: &Path, names: &[&str]) {
+    let mut found: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    found.sort();
+    let mut want: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+    want.sort();
+    assert_eq!(found, want);
+}
+
+#[test]
+fn full_pipeline_on_a_tiny_aggregate() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    ok(
+        &["bcca", "--monomers", "64", "--seed", "3", "--out", "b.json"],
+        dir,
+    );
+    let info: serde_json::Value =
+        serde_json::from_str(&ok(&["info", "--input", "b.json", "--json"], dir)).unwrap();
+    for key in [
+        "monomers",
+        "contacts",
+        "mean_coordination",
+        "radius_of_gyration_cm",
+        "characteristic_radius_cm",
+        "filling_factor",
+        "fractal_dimension",
+    ] {
+        assert!(info.get(key).is_some(), "info --json lacks {key}: {info}");
+    }
+    assert_eq!(info["monomers"], 64);
+    assert_eq!(info["contacts"], 63);
+    ok(
+        &[
+            "compress",
+            "--input",
+            "b.json",
+            "--phi",
+            "0.15",
+            "--strain-rate",
+            "1e-3",
+            "--out",
+            "c.json",
+            "--pressure-csv",
+            "p.csv",
+        ],
+        dir,
+    );
+    let info: serde_json::Value =
+        serde_json::from_str(&ok(&["info", "--input", "c.json", "--json"], dir)).unwrap();
+    assert!((info["filling_factor"].as_f64().unwrap() / 0.15 - 1.0).abs() < 1e-9);
+    assert!(info.get("fractal_dimension").is_none());
+    ok(&["carve", "--input", "c.json", "--out", "s.json"], dir);
+    ok(
+        &[
+            "carve",
+            "--input",
+            "c.json",
+            "--merge-eight",
+            "--no-relax",
+            "--out",
+            "s8.json",
+        ],
+        dir,
+    );
+    ok(&["export-vtk", "--input", "s.json", "--out", "s.vtp"], dir);
+    ok(
+        &["export", "--input", "s.json", "--lammps-data", "s.data"],
+        dir,
+    );
+    ok(
+        &[
+            "import",
+            "--lammps-data",
+            "s.data",
+            "--material",
+            "ice",
+            "--contact-tolerance",
+            "1e-6",
+            "--out",
+            "t.json",
+        ],
+        dir,
+    );
+    let table = ok(&["info", "--input", "t.json"], dir);
+    assert!(table.contains("monomers"), "{table}");
+    std::fs::write(dir.join("x.xyz"), "2\ndimer\nH 0 0 0\nH 2 0 0\n").unwrap();
+    ok(
+        &[
+            "import",
+            "--xyz",
+            "x.xyz",
+            "--xyz-unit",
+            "r0",
+            "--material",
+            "silicate",
+            "--out",
+            "x.json",
+        ],
+        dir,
+    );
+    only_files(
+        dir,
+        &[
+            "b.json", "c.json", "p.csv", "s.json", "s8.json", "s.vtp", "s.data", "t.json", "x.xyz",
+            "x.json",
+        ],
+    );
+}
+
+#[test]
+fn bad_input_fails_cleanly() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path();
+    let e = fails(
+        &[
+            "bcca",
+            "--monomers",
+            "100",
+            "--seed",
+            "1",
+            "--out",
+            "b.json",
+        ],
+        dir,
+    );
+    assert!(e.contains("power of two") && e.contains("64 or 128"), "{e}");
+    let e = fails(
+        &[
+            "bcca",
+            "--monomers",
+            "64",
+            "--seed",
+            "1",
+            "--material",
+            "cheese",
+            "--out",
+            "b.json",
+        ],
+        dir,
+    );
+    assert!(e.contains("unknown material"), "{e}");
+    only_files(dir, &[]);
+
+    ok(
+        &["bcca", "--monomers", "32", "--seed", "1", "--out", "b.json"],
+        dir,
+    );
+    for phi in ["--phi=0.8", "--phi=0", "--phi=-1"] {
+        let e = fails(
+            &["compress", "--input", "b.json", phi, "--out", "c.json"],
+            dir,
+        );
+        assert!(e.contains("phi_max"), "{e}");
+    }
+    let e = fails(
+        &[
+            "compress", "--input", "b.json", "--phi", "1e-6", "--out", "c.json",
+        ],
+        dir,
+    );
+    assert!(e.contains("above the current filling factor"), "{e}");
+    let e = fails(&["carve", "--input", "b.json", "--out", "s.json"], dir);
+    assert!(e.contains("periodic"), "{e}");
+
+    // Truncated, corrupted, wrong version, missing.
+    let text = std::fs::read_to_string(dir.join("b.json")).unwrap();
+    std::fs::write(dir.join("cut.json"), &text[..text.len() / 2]).unwrap();
+    let e = fails(&["info", "--input", "cut.json"], dir);
+    assert!(
+        e.contains("cut.json") && e.contains("truncated or corrupted"),
+        "{e}"
+    );
+    std::fs::write(
+        dir.join("v9.json"),
+        text.replacen("\"format_version\":1", "\"format_version\":9", 1),
+    )
+    .unwrap();
+    let e = fails(&["info", "--input", "v9.json"], dir);
+    assert!(e.contains("format version 9 is not supported"), "{e}");
+    let e = fails(&["info", "--input", "nope.json"], dir);
+    assert!(e.contains("nope.json"), "{e}");
+    let e = fails(
+        &[
+            "import",
+            "--xyz",
+            "b.json",
+            "--lammps-data",
+            "b.json",
+            "--material",
+            "ice",
+            "--out",
+            "i.json",
+        ],
+        dir,
+    );
+    assert!(e.contains("cannot be used with"), "{e}");
+    std::fs::write(
+        dir.join("bad.data"),
+        "title\n\n3 atoms\n\nAtoms # atomic\n\n",
+    )
+    .unwrap();
+    let e = fails(
+        &[
+            "import",
+            "--lammps-data",
+            "bad.data",
+            "--material",
+            "ice",
+            "--out",
+            "i.json",
+        ],
+        dir,
+    );
+    assert!(e.contains("atom_style sphere"), "{e}");
+    only_files(dir, &["b.json", "cut.json", "v9.json", "bad.data"]);
+}
+
+/// The LAMMPS benchmark's own generator, when python3 and numpy are here: our import sees
+/// exactly the contacts it reports.
+#[test]
+fn imports_make_aggregate_py_output_if_available() {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/bench/lammps/make_aggregate.py");
+    let has_numpy = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !script.is_file() || !has_numpy {
+        eprintln!("skipped: make_aggregate.py or python3 with numpy is not available");
+        return;
+    }
+    let d = tempfile::tempdir().unwrap();
+    let out = Command::new("python3")
+        .arg(&script)
+        .args(["-n", "300", "--seed", "2", "-o"])
+        .arg(d.path().join("m.data"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = String::from_utf8(out.stdout).unwrap();
+    let expected: usize = report
+        .lines()
+        .find(|l| l.starts_with("contact pairs"))
+        .and_then(|l| l.split_whitespace().last())
+        .and_then(|v| v.parse().ok())
+        .unwrap();
+    ok(
+        &[
+            "import",
+            "--lammps-data",
+            "m.data",
+            "--material",
+            "ice",
+            "--out",
+            "m.json",
+        ],
+        d.path(),
+    );
+    let info: serde_json::Value =
+        serde_json::from_str(&ok(&["info", "--input", "m.json", "--json"], d.path())).unwrap();
+    assert_eq!(info["contacts"].as_u64().unwrap() as usize, expected);
+    assert_eq!(info["monomers"], 300);
+}
