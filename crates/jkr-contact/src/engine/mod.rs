@@ -52,6 +52,11 @@ struct Pair {
     /// Energy dissipated by this pair (rolling, sliding, twisting, breaking) since it entered
     /// the pair list; folded into the engine totals when it leaves.
     dissipated_erg: [f64; 4],
+    /// Make/break timing correction of the last event: extra impulse on i (j gets its
+    /// negative) and angular impulses on i and j, applied in the second half kick of the step
+    /// whose `PairLoad::event` is set (see `update_pair`). Kept here, not in the per-step
+    /// loads, so the accumulation reads less memory.
+    impulse: [DVec3; 3],
 }
 
 impl Pair {
@@ -71,13 +76,8 @@ struct PairLoad {
     torque_j: DVec3,
     /// force_i . shift (for the boundary work of a moving box).
     boundary: f64,
-    /// True when this step made or broke the contact (impulses below are set).
+    /// True when this step made or broke the contact (`Pair::impulse` is then set).
     event: bool,
-    /// Make/break timing correction: extra impulse on i (j gets its negative) and angular
-    /// impulses, applied in the second half kick (see `update_pair`).
-    impulse_i: DVec3,
-    ang_impulse_i: DVec3,
-    ang_impulse_j: DVec3,
 }
 
 /// Per-monomer sums of the pair loads.
@@ -488,6 +488,7 @@ impl Engine {
                         shift,
                         contact: None,
                         dissipated_erg: [0.0; 4],
+                        impulse: [DVec3::ZERO; 3],
                     });
                     b += 1;
                 }
@@ -541,26 +542,28 @@ impl Engine {
 
     /// Sums the pair loads per monomer in CSR order (fixed, thread-independent).
     fn accumulate_loads(&mut self) {
-        let (csr_start, csr, pl) = (&self.csr_start, &self.csr, &self.pair_load);
+        let (csr_start, csr, pl, pairs) =
+            (&self.csr_start, &self.csr, &self.pair_load, &self.pairs);
         let body = |k: usize, l: &mut Load| {
             let mut acc = Load::default();
             for &e in &csr[csr_start[k] as usize..csr_start[k + 1] as usize] {
-                let q = &pl[(e >> 1) as usize];
+                let k = (e >> 1) as usize;
+                let q = &pl[k];
                 if e & 1 == 0 {
                     acc.force += q.force_i;
                     acc.damping += q.damping_i;
                     acc.torque += q.torque_i;
                     if q.event {
-                        acc.impulse += q.impulse_i;
-                        acc.ang_impulse += q.ang_impulse_i;
+                        acc.impulse += pairs[k].impulse[0];
+                        acc.ang_impulse += pairs[k].impulse[1];
                     }
                 } else {
                     acc.force -= q.force_i;
                     acc.damping -= q.damping_i;
                     acc.torque += q.torque_j;
                     if q.event {
-                        acc.impulse -= q.impulse_i;
-                        acc.ang_impulse += q.ang_impulse_j;
+                        acc.impulse -= pairs[k].impulse[0];
+                        acc.ang_impulse += pairs[k].impulse[2];
                     }
                 }
             }
@@ -999,6 +1002,23 @@ fn det_sum<T: Sync>(
     sums.iter().sum()
 }
 
+/// Unit quaternion of the rotation by the vector `phi` (angle |phi| about phi/|phi|).
+/// Per-step angles are tiny (|omega| dt ~ 1e-4), so sin and cos of the half angle come from
+/// their Taylor series, exact to rounding below |phi|/2 = 1e-3 (first omitted terms
+/// ~h^8/9! < 1e-29); larger angles use sin/cos.
+#[inline]
+fn rotation_quat(phi: DVec3) -> DQuat {
+    let h2 = 0.25 * phi.length_squared();
+    if h2 < 1e-6 {
+        let sin_over_h = 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0));
+        let cos_h = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0));
+        let v = (0.5 * sin_over_h) * phi;
+        DQuat::from_xyzw(v.x, v.y, v.z, cos_h)
+    } else {
+        DQuat::from_scaled_axis(phi)
+    }
+}
+
 /// The zipped per-monomer items of the first half kick.
 type FirstHalfItem<'a> = (
     ((&'a mut DVec3, &'a mut DVec3), &'a mut DVec3),
@@ -1034,7 +1054,7 @@ impl KickDrift {
         let dx = self.dt_s * *v;
         *x += dx;
         s.disp += dx;
-        s.rot = DQuat::from_scaled_axis(self.dt_s * *w);
+        s.rot = rotation_quat(self.dt_s * *w);
         s.wrap = [0; 3];
         s.wrap_ke = 0.0;
         if self.periodic {
@@ -1113,7 +1133,11 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
         if u > 0.0 {
             let tau = (delta / u).min(dt);
             load.event = true;
-            load.impulse_i = (tau - 0.5 * dt) * (load.force_i + load.damping_i);
+            q.impulse = [
+                (tau - 0.5 * dt) * (load.force_i + load.damping_i),
+                DVec3::ZERO,
+                DVec3::ZERO,
+            ];
         }
         return load;
     };
@@ -1131,9 +1155,11 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
             let tau = (dt + (delta + c.delta_c_cm) / u_sep).clamp(0.0, dt);
             let k = tau - 0.5 * dt;
             load.event = true;
-            load.impulse_i = k * (old.force_i + old.damping_i);
-            load.ang_impulse_i = k * old.torque_i;
-            load.ang_impulse_j = k * old.torque_j;
+            q.impulse = [
+                k * (old.force_i + old.damping_i),
+                k * old.torque_i,
+                k * old.torque_j,
+            ];
         }
         return load;
     }
@@ -1184,5 +1210,22 @@ fn evaluate(ctx: &PairCtx, q: &Pair, st: &ContactState, e: DVec3, d: f64) -> Pai
         torque_j: t.torque_j_dyn_cm,
         boundary,
         ..PairLoad::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The series quaternion agrees with glam's sin/cos construction to rounding.
+    #[test]
+    fn rotation_quat_matches_axis_angle() {
+        for &t in &[0.0, 1e-12, 1e-6, 1e-4, 1.9e-3, 2.1e-3, 0.3] {
+            let phi = DVec3::new(0.3, -0.8, 0.52).normalize() * t;
+            let a = rotation_quat(phi);
+            let b = DQuat::from_scaled_axis(phi);
+            assert!((a - b).length() < 4e-16, "t = {t}: {a} vs {b}");
+            assert!((a.length() - 1.0).abs() < 4e-16);
+        }
     }
 }
