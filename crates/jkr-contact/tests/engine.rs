@@ -453,3 +453,99 @@ fn box_side_jump_wraps_and_keeps_contacts() {
     assert!(e.ledger().boundary_work_erg > 0.0);
     assert!(err < 0.05, "{err}");
 }
+
+/// A jittered 14^3 lattice gas (2744 monomers, spacing 2.05 r0) in a periodic box, with random
+/// velocities: many wraps, contacts through the faces, parallel code paths.
+fn lattice_gas(m: &Material, seed: u64, v_cm_s: f64) -> (Vec<DVec3>, Vec<DVec3>, f64) {
+    let c = m.constants().unwrap();
+    let k = 14;
+    let a = 2.05 * c.r0_cm;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let mut pos = Vec::new();
+    let mut vel = Vec::new();
+    let mut u = || rng.random_range(-1.0..1.0);
+    for i in 0..k {
+        for j in 0..k {
+            for l in 0..k {
+                let jit = DVec3::new(u(), u(), u()) * 0.02 * c.r0_cm;
+                pos.push((DVec3::new(i as f64, j as f64, l as f64) + 0.5) * a + jit);
+                vel.push(DVec3::new(u(), u(), u()) * v_cm_s);
+            }
+        }
+    }
+    (pos, vel, k as f64 * a)
+}
+
+/// Determinism in a shrinking periodic box (wraps, image contacts, boundary work): 1 and 2
+/// threads give bit-identical states and ledgers.
+#[test]
+fn periodic_one_and_two_threads_are_bit_identical() {
+    let m = Material::silicate();
+    let c = m.constants().unwrap();
+    let (pos, vel, l) = lattice_gas(&m, 4, 300.0);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let n = pos.len();
+            let cfg = EngineConfig::with_default_dt(&c, 0.1, Boundary::Periodic { side_cm: l });
+            let mut e = Engine::new(
+                &m,
+                pos.clone(),
+                vel.clone(),
+                vec![DVec3::ZERO; n],
+                vec![],
+                cfg,
+            )
+            .unwrap();
+            e.set_box_side(l, -2000.0).unwrap();
+            e.run(300);
+            (
+                e.positions().to_vec(),
+                e.velocities().to_vec(),
+                e.contacts(),
+                e.ledger(),
+                e.virial_pressure_dyn_cm2(),
+            )
+        })
+    };
+    let a = run(1);
+    let b = run(2);
+    assert!(a.0 == b.0 && a.1 == b.1, "state differs");
+    assert!(a.2 == b.2, "contacts differ");
+    assert_eq!(a.3, b.3);
+    assert_eq!(a.4, b.4);
+    assert!(
+        a.2.iter().any(|r| r.shift != [0; 3]),
+        "no contact through a face"
+    );
+    assert!(a.3.boundary_work_erg != 0.0);
+}
+
+/// Bit-identical restart in a periodic box (fixed side, k_n = 0).
+#[test]
+fn periodic_restart_is_bit_identical() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let (pos, vel, l) = lattice_gas(&m, 8, 500.0);
+    let n = pos.len();
+    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
+    let mut a = Engine::new(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
+    a.run(200);
+    let mut b = Engine::new(
+        &m,
+        a.positions().to_vec(),
+        a.velocities().to_vec(),
+        a.angular_velocities().to_vec(),
+        a.contacts(),
+        cfg,
+    )
+    .unwrap();
+    a.run(200);
+    b.run(200);
+    assert!(a.positions() == b.positions());
+    assert!(a.velocities() == b.velocities());
+    assert_eq!(a.contacts(), b.contacts());
+}

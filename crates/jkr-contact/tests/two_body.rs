@@ -210,3 +210,58 @@ fn normal_oscillation_period_and_energy() {
     let err = e.ledger().relative_error_since(&l0);
     assert!(err < 1e-4, "{err}");
 }
+
+/// physics.md §6.1: "With k_n > 0, v_stick goes up". 650 cm/s bounces undamped; with
+/// k_n = 0.1 the damping work is booked and the threshold lies higher; the ledger balances
+/// with the damping channel counted.
+#[test]
+fn damping_raises_the_sticking_threshold() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let undamped = collide(&m, 650.0, jkr_contact::engine::DEFAULT_DT_OVER_TC);
+    assert_eq!(undamped.outcome, Outcome::Bounce);
+    let damped = run_pair_collision(
+        &m,
+        PairCollision {
+            k_n: 0.1,
+            ..PairCollision::head_on(650.0)
+        },
+    )
+    .unwrap();
+    assert!(damped.ledger.dissipated_damping_erg > 0.0);
+    assert!(
+        damped.relative_energy_error < 1e-2,
+        "{}",
+        damped.relative_energy_error
+    );
+    if damped.outcome == Outcome::Bounce {
+        assert!(damped.v_rel_after_cm_s < undamped.v_rel_after_cm_s);
+    }
+    // Bisection of the damped threshold.
+    let (mut lo, mut hi) = (c.v_stick_cm_s * 0.9, c.v_stick_cm_s * 3.0);
+    let outcome = |v: f64| {
+        run_pair_collision(
+            &m,
+            PairCollision {
+                k_n: 0.1,
+                ..PairCollision::head_on(v)
+            },
+        )
+        .unwrap()
+        .outcome
+    };
+    assert_eq!(outcome(hi), Outcome::Bounce);
+    while hi - lo > 1e-3 * hi {
+        let mid = 0.5 * (lo + hi);
+        if outcome(mid) == Outcome::Stick {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    eprintln!(
+        "damped (k_n = 0.1) sticking threshold {lo:.1} cm/s vs undamped {:.1}",
+        c.v_stick_cm_s
+    );
+    assert!(lo > 1.02 * c.v_stick_cm_s);
+}

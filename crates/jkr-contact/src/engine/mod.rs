@@ -154,6 +154,8 @@ pub struct Engine {
     pairs_spare: Vec<Pair>,
     pair_keys: Vec<PairKey>,
     pair_load: Vec<PairLoad>,
+    pair_load_spare: Vec<PairLoad>,
+    perm: Vec<u32>,
     csr_start: Vec<u32>,
     csr: Vec<u32>,
     search: NeighborSearch,
@@ -249,6 +251,8 @@ impl Engine {
             pairs_spare: Vec::new(),
             pair_keys: Vec::new(),
             pair_load: Vec::new(),
+            pair_load_spare: Vec::new(),
+            perm: Vec::new(),
             csr_start: Vec::new(),
             csr: Vec::new(),
             search: NeighborSearch::default(),
@@ -450,8 +454,25 @@ impl Engine {
         let side = self.periodic.then_some(self.side_cm);
         self.search
             .find_pairs(&self.pos, side, self.cutoff_cm, &mut self.pair_keys);
-        self.pairs.sort_unstable_by_key(Pair::key);
+        // Old pairs must be sorted for the merge, together with their last loads (the
+        // break-timing correction of the coming pair pass reads them). Wraps can change
+        // shifts and hence the order: co-sort through a reused permutation buffer.
+        if !self.pairs.windows(2).all(|w| w[0].key() < w[1].key()) {
+            self.perm.clear();
+            self.perm.extend(0..self.pairs.len() as u32);
+            let pairs = &self.pairs;
+            self.perm.sort_unstable_by_key(|&k| pairs[k as usize].key());
+            self.pairs_spare.clear();
+            self.pair_load_spare.clear();
+            for &k in &self.perm {
+                self.pairs_spare.push(self.pairs[k as usize]);
+                self.pair_load_spare.push(self.pair_load[k as usize]);
+            }
+            std::mem::swap(&mut self.pairs, &mut self.pairs_spare);
+            std::mem::swap(&mut self.pair_load, &mut self.pair_load_spare);
+        }
         self.pairs_spare.clear();
+        self.pair_load_spare.clear();
         let (mut a, mut b) = (0usize, 0usize);
         let (old, new) = (&self.pairs, &self.pair_keys);
         while a < old.len() || b < new.len() {
@@ -464,6 +485,7 @@ impl Engine {
             match take_old {
                 std::cmp::Ordering::Equal => {
                     self.pairs_spare.push(old[a]);
+                    self.pair_load_spare.push(self.pair_load[a]);
                     a += 1;
                     b += 1;
                 }
@@ -473,6 +495,7 @@ impl Engine {
                     let o = old[a];
                     if o.contact.is_some() {
                         self.pairs_spare.push(o);
+                        self.pair_load_spare.push(self.pair_load[a]);
                     } else {
                         for (f, d) in self.folded_erg.iter_mut().zip(o.dissipated_erg) {
                             *f += d;
@@ -490,12 +513,13 @@ impl Engine {
                         dissipated_erg: [0.0; 4],
                         impulse: [DVec3::ZERO; 3],
                     });
+                    self.pair_load_spare.push(PairLoad::default());
                     b += 1;
                 }
             }
         }
         std::mem::swap(&mut self.pairs, &mut self.pairs_spare);
-        self.pair_load.resize(self.pairs.len(), PairLoad::default());
+        std::mem::swap(&mut self.pair_load, &mut self.pair_load_spare);
         // CSR particle -> pairs, entries (pair << 1) | is_j, in pair order.
         let n = self.pos.len();
         self.csr_start.clear();
