@@ -146,8 +146,9 @@ impl ContactState {
     pub fn apply_plastic_corrections(&mut self, c: &MaterialConstants, e: DVec3) -> Dissipation {
         let mut out = Dissipation::default();
         let zeta = self.sliding_cm(c, e);
-        let zeta_len = zeta.length();
-        if zeta_len > c.xi_s_crit_cm {
+        // Compare squares first: the square root is only needed when a correction happens.
+        if zeta.length_squared() > c.xi_s_crit_cm * c.xi_s_crit_cm {
+            let zeta_len = zeta.length();
             let dz = (1.0 - c.xi_s_crit_cm / zeta_len) * zeta;
             let h = 0.5 / c.r0_cm;
             self.n_i = (self.n_i - alpha(self.n_i, dz) * h * dz).normalize();
@@ -155,8 +156,8 @@ impl ContactState {
             out.sliding_erg = c.k_s_dyn_cm * c.xi_s_crit_cm * (zeta_len - c.xi_s_crit_cm);
         }
         let xi = self.rolling_cm(c);
-        let xi_len = xi.length();
-        if xi_len > c.xi_crit_cm {
+        if xi.length_squared() > c.xi_crit_cm * c.xi_crit_cm {
+            let xi_len = xi.length();
             let dx = (1.0 - c.xi_crit_cm / xi_len) * xi;
             let h = 0.5 / c.r_reduced_cm;
             self.n_i = (self.n_i - alpha(self.n_i, dx) * h * dx).normalize();

@@ -549,3 +549,28 @@ fn periodic_restart_is_bit_identical() {
     assert!(a.velocities() == b.velocities());
     assert_eq!(a.contacts(), b.contacts());
 }
+
+/// Long run (about a minute in release on 2 cores): the 16 000-monomer benchmark aggregate,
+/// 2000 steps, 1 vs 2 threads bit-identical and the ledger within 1e-3.
+/// Run with `cargo test -p jkr-contact --release --test engine -- --ignored`.
+#[test]
+#[ignore]
+fn large_aggregate_long_run_threads_and_ledger() {
+    let m = Material::ice();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut e = cluster(&m, 16_000, 1, 100.0, 0.0);
+            let l0 = e.ledger();
+            e.run(2000);
+            (e.positions().to_vec(), e.ledger().relative_error_since(&l0))
+        })
+    };
+    let a = run(1);
+    let b = run(2);
+    assert!(a.0 == b.0);
+    assert!(a.1 < 1e-3, "{}", a.1);
+}
