@@ -932,7 +932,8 @@ impl Engine {
         Ok(())
     }
 
-    /// The energy ledger now (serial sum in a fixed order).
+    /// The energy ledger now (serial sum in a fixed order). Costs about as much as a step
+    /// (one JKR solve per contact): call it every ~100 steps rather than every step.
     pub fn ledger(&self) -> EnergyLedger {
         let c = &self.c;
         let mut l = EnergyLedger::default();
