@@ -128,7 +128,6 @@ struct PairCtx<'a> {
     rate_cm_s: f64,
     dt_s: f64,
     damping_g_s: f64,
-    max_overlap_cm: f64,
 }
 
 /// The particle engine. See the crate documentation for an example.
@@ -429,7 +428,6 @@ impl Engine {
             rate_cm_s: self.rate_cm_s,
             dt_s: self.config.dt_s,
             damping_g_s: self.damping_g_s,
-            max_overlap_cm: f64::INFINITY,
         };
         for (p, out) in self.pairs.iter().zip(self.pair_load.iter_mut()) {
             *out = match p.contact {
@@ -533,8 +531,8 @@ impl Engine {
         }
         self.csr.clear();
         self.csr.resize(2 * self.pairs.len(), 0);
-        // Fill using the scratch displacement slot's neighbour as a cursor is not possible;
-        // use a second pass with running offsets stored temporarily in csr_start shifted.
+        // Fill with csr_start[k] as the running cursor of particle k (it ends at the start
+        // of k + 1), then shift the array back by one.
         for (k, p) in self.pairs.iter().enumerate() {
             let (i, j) = (p.i as usize, p.j as usize);
             self.csr[self.csr_start[i] as usize] = (k as u32) << 1;
@@ -700,7 +698,6 @@ impl Engine {
             rate_cm_s: self.rate_cm_s,
             dt_s: dt,
             damping_g_s: self.damping_g_s,
-            max_overlap_cm: f64::INFINITY,
         };
         if self.pairs.len() >= PAR_MIN_ITEMS {
             self.pairs
@@ -744,8 +741,6 @@ impl Engine {
             let g_new = self.sum_boundary();
             self.boundary_work_erg += 0.5 * (self.boundary_sum + g_new) * (side_new - side_old);
             self.boundary_sum = g_new;
-        } else if self.periodic {
-            self.boundary_sum = self.sum_boundary();
         }
         self.time_s += dt;
         self.steps += 1;
@@ -887,6 +882,8 @@ impl Engine {
         if !rate_cm_s.is_finite() {
             return Err(EngineError::BoxRate { rate_cm_s });
         }
+        // G = sum F_i . n at the current loads (not tracked while the side is fixed).
+        self.boundary_sum = self.sum_boundary();
         self.rate_cm_s = rate_cm_s;
         if side_cm != self.side_cm {
             self.boundary_work_erg += self.boundary_sum * (side_cm - self.side_cm);
@@ -1188,7 +1185,6 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
         }
         return load;
     }
-    let _ = ctx.max_overlap_cm;
     // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
     st.n_i = (ctx.scratch[i].rot * st.n_i).normalize();
     st.n_j = (ctx.scratch[j].rot * st.n_j).normalize();
