@@ -574,3 +574,20 @@ fn large_aggregate_long_run_threads_and_ledger() {
     assert!(a.0 == b.0);
     assert!(a.1 < 1e-3, "{}", a.1);
 }
+
+/// The benchmark driver itself: rates positive and finite, thread counts bit-identical.
+#[test]
+fn bench_driver_reports_rates() {
+    let r = jkr_contact::bench::run_bench(&Material::ice(), 2500, 5, &[1, 2], 3).unwrap();
+    assert!(r.bit_identical);
+    assert_eq!(r.runs.len(), 2);
+    assert!(
+        r.contacts_initial >= r.monomers - 1,
+        "random walk tree: >= N - 1 bonds"
+    );
+    for run in &r.runs {
+        assert!(run.monomer_steps_per_s.is_finite() && run.monomer_steps_per_s > 0.0);
+        assert!(run.contact_updates_per_s > 0.0);
+        assert!(run.ledger_relative_error < 1e-3);
+    }
+}
