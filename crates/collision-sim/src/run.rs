@@ -44,7 +44,7 @@ impl CollisionParams {
             v0_cm_s,
             seed: 0,
             k_n: 0.0,
-            dt_over_tc: 0.05,
+            dt_over_tc: jkr_contact::engine::DEFAULT_DT_OVER_TC,
             gap_over_r0: 0.05,
             stop: StopRule::default(),
             snapshots: false,
@@ -66,11 +66,12 @@ impl CollisionParams {
         if !(self.k_n.is_finite() && self.k_n >= 0.0) {
             return bad("k_n", self.k_n, "finite and >= 0");
         }
-        if !(self.dt_over_tc.is_finite() && self.dt_over_tc > 0.0 && self.dt_over_tc <= 0.5) {
+        let max_dt = jkr_contact::engine::MAX_DT_OVER_TC;
+        if !(self.dt_over_tc.is_finite() && self.dt_over_tc > 0.0 && self.dt_over_tc <= max_dt) {
             return bad(
                 "dt_over_tc",
                 self.dt_over_tc,
-                "in (0, 0.5] (engine stability limit)",
+                "in (0, jkr_contact::engine::MAX_DT_OVER_TC] (the engine's stability limit)",
             );
         }
         if !(self.gap_over_r0.is_finite() && self.gap_over_r0 > 0.0 && self.gap_over_r0 < 2.0) {
