@@ -265,3 +265,61 @@ fn damping_raises_the_sticking_threshold() {
     );
     assert!(lo > 1.02 * c.v_stick_cm_s);
 }
+
+/// Engine-level friction channels (physics.md §1.4-1.6): a bonded pair spun in the three
+/// relative modes. Counter-rotation about an axis normal to the bond is pure rolling
+/// (n_i + n_j grows, n_i - n_j stays along e), co-rotation is sliding (n_i + n_j stays 0),
+/// counter-spin about the bond is twisting. The other channels get < 1 % of the mode's
+/// dissipation and the ledger balances (< 2e-3). Counter-rotation and counter-spin carry no
+/// angular momentum, so more than half the spin energy must be dissipated; co-rotation
+/// carries 2 I0 w, which the sliding spring hands to the orbit of the pair, so only a part
+/// (measured 23 %) can be dissipated there.
+#[test]
+fn spin_modes_dissipate_in_their_own_channel() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    // 3e7 rad/s: spin energy I0 w^2 = 1.5e-10 erg, surface speed w r0 = 300 cm/s, so each
+    // step moves the springs by ~0.07 of their critical stretch.
+    let w = 3e7;
+    let z = DVec3::Z;
+    let x = DVec3::X;
+    for (name, w_i, w_j, min_fraction) in [
+        ("rolling", w * z, -w * z, 0.5),
+        ("sliding", w * z, w * z, 0.1),
+        ("twisting", w * x, -w * x, 0.5),
+    ] {
+        let d = 2.0 * c.r0_cm - c.delta_0_cm;
+        let mut e = Engine::new(
+            &m,
+            vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)],
+            vec![DVec3::ZERO; 2],
+            vec![w_i, w_j],
+            vec![jkr_contact::ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+            EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
+        )
+        .unwrap();
+        let l0 = e.ledger();
+        e.run(200_000);
+        let l = e.ledger();
+        let (own, others) = match name {
+            "rolling" => (
+                l.dissipated_rolling_erg,
+                l.dissipated_sliding_erg + l.dissipated_twisting_erg,
+            ),
+            "sliding" => (
+                l.dissipated_sliding_erg,
+                l.dissipated_rolling_erg + l.dissipated_twisting_erg,
+            ),
+            _ => (
+                l.dissipated_twisting_erg,
+                l.dissipated_rolling_erg + l.dissipated_sliding_erg,
+            ),
+        };
+        let spin = l0.kinetic_rotation_erg;
+        eprintln!("{name}: own {own:.3e} erg of spin {spin:.3e}, others {others:.1e}, ledger {:.1e}, contacts {}", l.relative_error_since(&l0), e.contact_count());
+        assert!(own > min_fraction * spin, "{name}: {own} of {spin}");
+        assert!(others < 0.01 * own, "{name}: others {others} vs {own}");
+        // Measured 1.8e-6 (rolling), 8.1e-4 (sliding: stiffest spring), 1.5e-5 (twisting).
+        assert!(l.relative_error_since(&l0) < 2e-3);
+    }
+}
