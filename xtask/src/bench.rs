@@ -52,6 +52,10 @@ pub struct Suite {
     pub binary: &'static str,
     /// What it measures.
     pub what: &'static str,
+    /// Arguments after `bench` (a full run).
+    pub args: &'static [&'static str],
+    /// Arguments after `bench` with `--quick`.
+    pub quick_args: &'static [&'static str],
 }
 
 /// The suites `cargo xtask bench` runs.
@@ -60,11 +64,33 @@ pub const SUITES: &[Suite] = &[
         package: "jkr-contact",
         binary: "jkr-contact",
         what: "engine",
+        // The documented measurement of docs/performance.md (Engine section).
+        args: &[
+            "--monomers",
+            "16000",
+            "--steps",
+            "300",
+            "--threads",
+            "1,2",
+            "--json",
+        ],
+        quick_args: &[
+            "--monomers",
+            "4000",
+            "--steps",
+            "100",
+            "--threads",
+            "1,2",
+            "--json",
+        ],
     },
     Suite {
         package: "contact-model",
         binary: "contact-model",
         what: "model",
+        // contact-model's bench has one size; it takes well under a second.
+        args: &["--json"],
+        quick_args: &["--json"],
     },
 ];
 
@@ -188,15 +214,9 @@ pub fn run(quick: bool, json: bool) -> Result<Vec<Row>, BenchError> {
         }
         let bin = target_dir(&root).join("release").join(suite.binary);
         let mut cmd = Command::new(&bin);
-        cmd.current_dir(&root).args(["bench", "--json"]);
-        if quick {
-            cmd.arg("--quick");
-        }
-        eprintln!(
-            "bench: {} bench --json{}",
-            suite.binary,
-            if quick { " --quick" } else { "" }
-        );
+        let args = if quick { suite.quick_args } else { suite.args };
+        cmd.current_dir(&root).arg("bench").args(args);
+        eprintln!("bench: {} bench {}", suite.binary, args.join(" "));
         let out = cmd.output().map_err(|source| BenchError::Spawn {
             what: bin.display().to_string(),
             source,

@@ -124,6 +124,8 @@ struct RawMaterialGrid {
     material: Spanned<String>,
     phi_s: Spanned<Vec<f64>>,
     v0_cm_s: Spanned<Vec<f64>>,
+    #[serde(default)]
+    compression_strain_rate: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -231,6 +233,20 @@ pub struct MaterialGrid {
     pub phi_s: Vec<f64>,
     /// Collision velocities v0 (cm/s), ascending.
     pub v0_cm_s: Vec<f64>,
+    /// This material's compression rate C_v, overriding `pebbles.compression_strain_rate`
+    /// (weakly sticky silicate needs a slower box than ice).
+    pub compression_strain_rate: Option<f64>,
+}
+
+impl MaterialGrid {
+    /// The pebble settings for this material (its own compression rate, if any).
+    pub fn pebble_config(&self, base: &PebbleConfig) -> PebbleConfig {
+        let mut p = base.clone();
+        if let Some(r) = self.compression_strain_rate {
+            p.compression_strain_rate = r;
+        }
+        p
+    }
 }
 
 /// Which points enter the fits (analysis only: not part of the config hash).
@@ -541,11 +557,16 @@ impl Validator<'_> {
                 |x| x.is_finite() && x > 0.0,
                 "each v0 must be finite and > 0 (cm/s)",
             )?;
+            let compression_strain_rate = self.opt_positive(
+                &m.compression_strain_rate,
+                &format!("materials[{i}].compression_strain_rate"),
+            )?;
             materials.push(MaterialGrid {
                 spec,
                 material,
                 phi_s,
                 v0_cm_s,
+                compression_strain_rate,
             });
         }
 
@@ -589,13 +610,17 @@ impl SweepConfig {
             master_seed: u64,
             pebbles: &'a PebbleConfig,
             collision: &'a CollisionConfig,
-            materials: Vec<&'a Material>,
+            materials: Vec<(&'a Material, Option<f64>)>,
         }
         let n = Numbers {
             master_seed: self.master_seed,
             pebbles: &self.pebbles,
             collision: &self.collision,
-            materials: self.materials.iter().map(|m| &m.material).collect(),
+            materials: self
+                .materials
+                .iter()
+                .map(|m| (&m.material, m.compression_strain_rate))
+                .collect(),
         };
         // The grid lists are left out on purpose: adding a v0 to a finished sweep only adds
         // points, and every point is keyed by its own identity.

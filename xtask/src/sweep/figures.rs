@@ -56,6 +56,9 @@ pub struct Axes {
     pub x_log: bool,
     /// log10 y axis.
     pub y_log: bool,
+    /// Legend in the lower right instead of the upper left (for curves that rise to the
+    /// upper left corner, like the connection counts).
+    pub legend_lower_right: bool,
 }
 
 /// Light to dark colour for the i-th of n filling factors (the paper's convention).
@@ -242,7 +245,11 @@ pub fn draw(path: &Path, title: &str, axes: &Axes, panels: &[Panel]) -> Result<(
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK.mix(0.4))
-                .position(SeriesLabelPosition::UpperLeft)
+                .position(if axes.legend_lower_right {
+                    SeriesLabelPosition::LowerRight
+                } else {
+                    SeriesLabelPosition::UpperLeft
+                })
                 .label_font(("sans-serif", 11))
                 .draw()
                 .map_err(|e| err(&e))?;
@@ -284,6 +291,7 @@ mod tests {
             y_label: "a/r_p".into(),
             x_log: true,
             y_log: true,
+            legend_lower_right: false,
         };
         draw(&path, "Fig. 4", &axes, &[panel.clone(), panel]).unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();

@@ -427,7 +427,13 @@ fn draw_figures(
                                     kind.tag()
                                 ),
                                 color,
-                                width: 1 + (p.v0_cm_s.log10().max(0.0) as u32).min(3),
+                                // Thicker for faster collisions (the paper uses line styles).
+                                width: 1 + mg
+                                    .v0_cm_s
+                                    .iter()
+                                    .position(|v| *v == p.v0_cm_s)
+                                    .unwrap_or(0)
+                                    .min(3) as u32,
                                 points: series
                                     .iter()
                                     .map(|s| (s.step as f64, s.connections as f64 / first))
@@ -489,6 +495,7 @@ fn draw_figures(
             y_label: "a / r_p".into(),
             x_log: true,
             y_log: true,
+            legend_lower_right: false,
         },
         &fig4,
     );
@@ -501,6 +508,7 @@ fn draw_figures(
             y_label: "connections / initial".into(),
             x_log: false,
             y_log: false,
+            legend_lower_right: true,
         },
         &fig5,
     );
@@ -514,6 +522,7 @@ fn draw_figures(
             y_label: "N_con (r_p/r0)^-2".into(),
             x_log: true,
             y_log: true,
+            legend_lower_right: false,
         },
         &fig6,
     );

@@ -406,18 +406,13 @@ impl<'a> Runner<'a> {
         self.progress.start_bar(total_units as u64, &self.cfg.name);
 
         let mut monomer_steps = 0.0;
-        let prepared = self.prepare(&needs, &mut monomer_steps);
-        let prepared = match prepared {
-            Ok(n) => n,
-            Err(e) => {
-                self.progress.finish_bar();
-                self.progress.line(&format!("error: {e}"));
-                return Err(e);
-            }
-        };
+        let (prepared, mut prep_errors) = self.prepare(&needs, &mut monomer_steps);
         if self.opts.prepare_only {
             self.progress.finish_bar();
             self.record_run(started_unix, started, prepared, 0, monomer_steps)?;
+            if !prep_errors.is_empty() {
+                return Err(prep_errors.remove(0));
+            }
             self.progress.line(&format!(
                 "prepared {prepared} pebble unit(s); --prepare-only: stopping"
             ));
@@ -427,7 +422,15 @@ impl<'a> Runner<'a> {
         let results: Vec<Result<PointResult, String>> = pending
             .par_iter()
             .map(|p| {
-                let r = self.run_point(p);
+                let pebble = self.store.pebble_dir(&p.pebble.id());
+                let r = if self.unit_done(&p.pebble.id()) {
+                    self.run_point(p)
+                } else {
+                    Err(format!(
+                        "pebble {} was not prepared (see the preparation error)",
+                        pebble.display()
+                    ))
+                };
                 match &r {
                     Ok(res) => self.progress.line(&format!(
                         "point {}: {} a/r_p = {:.4} N_con = {} ({} steps, {:.1} s)",
@@ -450,6 +453,15 @@ impl<'a> Runner<'a> {
         monomer_steps += ok.iter().map(|r| r.monomer_steps).sum::<f64>();
         self.record_run(started_unix, started, prepared, ok.len(), monomer_steps)?;
         let failed: Vec<&String> = results.iter().filter_map(|r| r.as_ref().err()).collect();
+        if !prep_errors.is_empty() {
+            // The other materials' points are saved; the report waits for a complete grid.
+            self.progress.line(&format!(
+                "{} of {} points ran; a pebble preparation failed, so the report is not built",
+                ok.len(),
+                results.len()
+            ));
+            return Err(prep_errors.remove(0));
+        }
         if let Some(first) = failed.first() {
             return Err(SweepError::Points {
                 failed: failed.len(),
@@ -618,32 +630,44 @@ impl<'a> Runner<'a> {
     }
 
     /// Prepares every needed pebble; materials in parallel, each material's chain in order.
+    /// A material whose preparation fails does not stop the others: their points still run,
+    /// and the failures are returned.
     fn prepare(
         &self,
         needs: &BTreeMap<usize, MaterialNeeds>,
         monomer_steps: &mut f64,
-    ) -> Result<usize, SweepError> {
-        let per_material: Vec<Result<(usize, f64), SweepError>> = needs
+    ) -> (usize, Vec<SweepError>) {
+        let per_material: Vec<(usize, f64, Option<SweepError>)> = needs
             .par_iter()
-            .map(|(&mi, need)| self.prepare_material(mi, need))
+            .map(|(&mi, need)| {
+                let (mut units, mut ms) = (0, 0.0);
+                let err = self.prepare_chain(mi, need, &mut units, &mut ms).err();
+                (units, ms, err)
+            })
             .collect();
         let mut units = 0;
-        for r in per_material {
-            let (u, ms) = r?;
+        let mut errors = Vec::new();
+        for (u, ms, err) in per_material {
             units += u;
             *monomer_steps += ms;
+            if let Some(e) = err {
+                self.progress.line(&format!("error: {e}"));
+                errors.push(e);
+            }
         }
-        Ok(units)
+        (units, errors)
     }
 
-    fn prepare_material(
+    /// One material's chain: BCCA, then each cell in phi_s order, carving where needed.
+    fn prepare_chain(
         &self,
         mi: usize,
         need: &MaterialNeeds,
-    ) -> Result<(usize, f64), SweepError> {
+        units: &mut usize,
+        ms: &mut f64,
+    ) -> Result<(), SweepError> {
         let m = &self.cfg.materials[mi].material;
-        let mut units = 0;
-        let mut ms = 0.0;
+        let pebbles = self.cfg.materials[mi].pebble_config(&self.cfg.pebbles);
         let phis = self.cell_phis(mi, need);
         let cells_pending = phis.iter().any(|p| !self.unit_done(&self.cell_id(mi, *p)));
         let bcca_id = self.bcca_id(mi);
@@ -653,24 +677,24 @@ impl<'a> Runner<'a> {
                 self.stages
                     .bcca(m, self.cfg.pebbles.cell_monomers, seed, dir)
             })?;
-            units += 1;
-            ms += info.monomer_steps;
+            *units += 1;
+            *ms += info.monomer_steps;
         }
         let bcca_file = self.store.pebble_dir(&bcca_id).join("aggregate.json");
         let mut prev = bcca_file.clone();
         for phi in phis {
             let cell_id = self.cell_id(mi, phi);
             if !self.unit_done(&cell_id) {
-                let input = if self.cfg.pebbles.chain_compression {
+                let input = if pebbles.chain_compression {
                     prev.clone()
                 } else {
                     bcca_file.clone()
                 };
                 let info = self.unit(&cell_id, "compress", None, |dir| {
-                    self.stages.compress(&input, phi, &self.cfg.pebbles, dir)
+                    self.stages.compress(&input, phi, &pebbles, dir)
                 })?;
-                units += 1;
-                ms += info.monomer_steps;
+                *units += 1;
+                *ms += info.monomer_steps;
             }
             let cell_file = self.store.pebble_dir(&cell_id).join("aggregate.json");
             if let Some(kinds) = need.at.get(&OrdF64(phi)) {
@@ -678,16 +702,16 @@ impl<'a> Runner<'a> {
                     let id = self.pebble_key(mi, phi, kind).id();
                     if !self.unit_done(&id) {
                         let info = self.unit(&id, "carve", None, |dir| {
-                            self.stages.carve(&cell_file, kind, &self.cfg.pebbles, dir)
+                            self.stages.carve(&cell_file, kind, &pebbles, dir)
                         })?;
-                        units += 1;
-                        ms += info.monomer_steps;
+                        *units += 1;
+                        *ms += info.monomer_steps;
                     }
                 }
             }
             prev = cell_file;
         }
-        Ok((units, ms))
+        Ok(())
     }
 
     /// Computes one preparation unit in a temp folder and publishes it.
@@ -1047,13 +1071,19 @@ mod tests {
         run_sweep(&src, &cfg, &opts(dir.path(), Shard::ALL), &fake).unwrap();
         let cells: usize = cfg.materials.iter().map(|m| m.phi_s.len()).sum();
         assert_eq!(fake.compressions.load(Ordering::SeqCst), cells);
-        // ice phi 0.3 was compressed from the phi 0.1 cell.
-        let agg = std::fs::read_to_string(
-            dir.path()
-                .join("pebbles/ice_cell2048_phi0.3/aggregate.json"),
-        )
+        // ice phi 0.3 was compressed from the previous cell of the chain, and so on back to the
+        // BCCA (the fake writes each input's text followed by the new phi).
+        let agg = std::fs::read_to_string(dir.path().join(format!(
+            "pebbles/ice_cell{}_phi0.3/aggregate.json",
+            cfg.pebbles.cell_monomers
+        )))
         .unwrap();
-        assert!(agg.ends_with("/0.1/0.3"), "{agg}");
+        let chain: String = cfg.materials[0]
+            .phi_s
+            .iter()
+            .map(|p| format!("/{p}"))
+            .collect();
+        assert!(agg.ends_with(&chain), "{agg} vs {chain}");
     }
 
     #[test]
