@@ -24,6 +24,10 @@ fn momentum_and_energy_are_conserved() {
     };
     let out = collide(120, 300.0, 1, stop);
     let r = &out.result;
+    eprintln!(
+        "conservation: {} steps, momentum error {:e}, energy error {:e}, {}",
+        r.steps, r.momentum_error, r.energy_error, r.outcome
+    );
     assert!(
         out.connections.iter().any(|s| s.n_cross_contacts > 0),
         "never touched"
