@@ -331,15 +331,47 @@ impl ConfigSource {
                 .span()
                 .map(|s| line_col(&self.text, s.start))
                 .unwrap_or((0, 0));
+            let message = e.message().trim().to_string();
+            // toml names the key only when it has no span; recover it from the text so the
+            // message always says which key is wrong.
+            let message = match key_at_line(&self.text, line) {
+                Some(key) if !message.contains(&key) => format!("key `{key}`: {message}"),
+                _ => message,
+            };
             ConfigError::Parse {
                 origin: self.origin.clone(),
                 line,
                 column,
-                message: e.message().trim().to_string(),
+                message,
             }
         })?;
         Validator { src: self }.validate(raw)
     }
+}
+
+/// The dotted key assigned on 1-based `line` (`collision.max_steps`), from the last table
+/// header above it; `None` if that line is not a `key = value` line.
+fn key_at_line(text: &str, line: usize) -> Option<String> {
+    let mut table = String::new();
+    for (i, l) in text.lines().enumerate() {
+        let t = l.trim();
+        if t.starts_with('[') {
+            table = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+        }
+        if i + 1 == line {
+            let (k, _) = t.split_once('=')?;
+            let k = k.trim();
+            if k.is_empty() || k.starts_with('#') {
+                return None;
+            }
+            return Some(if table.is_empty() {
+                k.to_string()
+            } else {
+                format!("{table}.{k}")
+            });
+        }
+    }
+    None
 }
 
 /// 1-based line and column of a byte offset.
@@ -694,10 +726,7 @@ mod tests {
         let e = src(&text).parse().unwrap_err().to_string();
         let line = text.lines().position(|l| l.contains("\"fast\"")).unwrap() + 1;
         assert!(e.contains(&format!("test.toml:{line}:")), "{e}");
-        assert!(
-            e.contains("dt_over_tc") || e.contains("invalid type"),
-            "{e}"
-        );
+        assert!(e.contains("key `collision.dt_over_tc`"), "{e}");
     }
 
     #[test]

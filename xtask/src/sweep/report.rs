@@ -178,7 +178,18 @@ pub fn build(
     stages: &dyn Stages,
     progress: &Progress,
 ) -> Result<ReportSummary, String> {
-    let points = runner::load_points(store, grid).map_err(|e| e.to_string())?;
+    let mut points = runner::load_points(store, grid).map_err(|e| e.to_string())?;
+    // Tables read best in grid order (material as configured, then phi_s, pebble, v0), not in
+    // the id order the folder uses.
+    let mat_index = |name: &str| cfg.materials.iter().position(|m| m.material.name == name);
+    points.sort_by(|a, b| {
+        mat_index(&a.material)
+            .cmp(&mat_index(&b.material))
+            .then(a.phi_s.total_cmp(&b.phi_s))
+            .then(a.pebble_kind.cmp(&b.pebble_kind))
+            .then(a.v0_cm_s.total_cmp(&b.v0_cm_s))
+            .then(a.orientation.cmp(&b.orientation))
+    });
     let pebbles = runner::load_pebbles(store).map_err(|e| e.to_string())?;
     let runs = load_runs(store);
     let results = store.results_dir();
