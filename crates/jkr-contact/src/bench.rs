@@ -104,6 +104,9 @@ pub struct BenchRun {
     pub mean_contacts: f64,
     /// Relative ledger error over the timed steps.
     pub ledger_relative_error: f64,
+    /// Heap bytes held by the engine's buffers at the end ([`Engine::memory_bytes`]).
+    #[serde(default)]
+    pub memory_bytes: usize,
 }
 
 /// The whole benchmark.
@@ -125,6 +128,26 @@ pub struct BenchReport {
     pub bit_identical: bool,
 }
 
+/// An engine state read from JSON: the subset of an aggregate file (aggregate-gen's format,
+/// e.g. `aggregate-gen import --lammps-data`) that the engine needs. Other keys are ignored.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BenchState {
+    /// The monomer material.
+    pub material: Material,
+    /// Monomer centres (cm).
+    pub positions_cm: Vec<DVec3>,
+    /// Monomer velocities (cm/s).
+    pub velocities_cm_s: Vec<DVec3>,
+    /// Monomer angular velocities (rad/s).
+    pub angular_velocities_rad_s: Vec<DVec3>,
+    /// Contacts with their history.
+    #[serde(default)]
+    pub contacts: Vec<crate::engine::ContactRecord>,
+    /// Periodic box side (cm), `None` for open space.
+    #[serde(default)]
+    pub box_side_cm: Option<f64>,
+}
+
 /// Times `steps` engine steps on a `monomers`-monomer random aggregate for each thread count.
 pub fn run_bench(
     material: &Material,
@@ -135,7 +158,37 @@ pub fn run_bench(
 ) -> Result<BenchReport, EngineError> {
     let c = material.constants()?;
     let (pos, vel) = random_aggregate(material, monomers, seed, 0.05, 100.0)?;
+    let n = pos.len();
+    let state = BenchState {
+        material: material.clone(),
+        positions_cm: pos,
+        velocities_cm_s: vel,
+        angular_velocities_rad_s: vec![DVec3::ZERO; n],
+        contacts: vec![],
+        box_side_cm: None,
+    };
     let config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+    let mut r = run_bench_state(&state, config, steps, threads)?;
+    r.seed = seed;
+    r.dt_over_tc = crate::engine::DEFAULT_DT_OVER_TC;
+    Ok(r)
+}
+
+/// Times `steps` steps of an engine built from `state` with `config` (its boundary is taken
+/// from the state) for each thread count. The report's seed is 0.
+pub fn run_bench_state(
+    state: &BenchState,
+    mut config: EngineConfig,
+    steps: u64,
+    threads: &[usize],
+) -> Result<BenchReport, EngineError> {
+    let material = &state.material;
+    let c = material.constants()?;
+    config.boundary = match state.box_side_cm {
+        Some(side_cm) => Boundary::Periodic { side_cm },
+        None => Boundary::Open,
+    };
+    let monomers = state.positions_cm.len();
     let mut runs = Vec::new();
     let mut finals: Vec<Vec<DVec3>> = Vec::new();
     let mut contacts_initial = 0;
@@ -149,13 +202,13 @@ pub fn run_bench(
                 allowed: "a thread count the system can start",
             })?;
         let (run, fin) = pool.install(|| -> Result<(BenchRun, Vec<DVec3>), EngineError> {
-            let n = pos.len();
+            let n = monomers;
             let mut e = Engine::new(
                 material,
-                pos.clone(),
-                vel.clone(),
-                vec![DVec3::ZERO; n],
-                vec![],
+                state.positions_cm.clone(),
+                state.velocities_cm_s.clone(),
+                state.angular_velocities_rad_s.clone(),
+                state.contacts.clone(),
                 config,
             )?;
             contacts_initial = e.contact_count();
@@ -186,6 +239,7 @@ pub fn run_bench(
                 rebuilds: e.pair_list_rebuilds() - r0,
                 mean_contacts: contact_sum as f64 / steps.max(1) as f64,
                 ledger_relative_error: e.ledger().relative_error_since(&l0),
+                memory_bytes: e.memory_bytes(),
             };
             Ok((run, e.positions().to_vec()))
         })?;
@@ -197,8 +251,8 @@ pub fn run_bench(
         material: material.name.clone(),
         monomers,
         contacts_initial,
-        dt_over_tc: crate::engine::DEFAULT_DT_OVER_TC,
-        seed,
+        dt_over_tc: config.dt_s / c.t_c_s,
+        seed: 0,
         runs,
         bit_identical,
     })

@@ -66,6 +66,14 @@ enum Command {
         /// Aggregate seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Run on this engine state instead of a random aggregate: an aggregate JSON file
+        /// (e.g. from `aggregate-gen import --lammps-data`); --monomers, --material and --seed
+        /// are then ignored.
+        #[arg(long, value_name = "FILE")]
+        state: Option<std::path::PathBuf>,
+        /// Time step (s) with --state [default: the engine default, 0.05 t_c].
+        #[arg(long, requires = "state")]
+        dt_s: Option<f64>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -128,13 +136,35 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
             threads,
             material,
             seed,
+            state,
+            dt_s,
             json,
         } => {
-            let m = Material::from_name_or_file(&material)?;
             if threads.is_empty() || threads.contains(&0) {
                 return Err("--threads: allowed a comma-separated list of counts >= 1".into());
             }
-            let r = jkr_contact::bench::run_bench(&m, monomers, steps, &threads, seed)?;
+            let r = match state {
+                None => {
+                    let m = Material::from_name_or_file(&material)?;
+                    jkr_contact::bench::run_bench(&m, monomers, steps, &threads, seed)?
+                }
+                Some(path) => {
+                    let text = std::fs::read(&path)
+                        .map_err(|e| format!("--state {}: {e}", path.display()))?;
+                    let st: jkr_contact::bench::BenchState = serde_json::from_slice(&text)
+                        .map_err(|e| format!("--state {}: {e}", path.display()))?;
+                    let c = st.material.constants()?;
+                    let mut config = jkr_contact::engine::EngineConfig::with_default_dt(
+                        &c,
+                        0.0,
+                        jkr_contact::engine::Boundary::Open,
+                    );
+                    if let Some(dt) = dt_s {
+                        config.dt_s = dt;
+                    }
+                    jkr_contact::bench::run_bench_state(&st, config, steps, &threads)?
+                }
+            };
             if json {
                 return Ok(serde_json::to_string_pretty(&r)?);
             }
@@ -144,8 +174,9 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
             );
             for run in &r.runs {
                 out.push_str(&format!(
-                    "threads {}: {:.3e} monomer-steps/s, {:.3e} contact-updates/s, {} steps in {:.2} s\n",
-                    run.threads, run.monomer_steps_per_s, run.contact_updates_per_s, run.steps, run.wall_s
+                    "threads {}: {:.3e} monomer-steps/s, {:.3e} contact-updates/s, {} steps in {:.2} s, {:.0} bytes/monomer\n",
+                    run.threads, run.monomer_steps_per_s, run.contact_updates_per_s, run.steps, run.wall_s,
+                    run.memory_bytes as f64 / r.monomers.max(1) as f64
                 ));
             }
             Ok(out.trim_end().to_string())

@@ -35,9 +35,50 @@ pub fn contact_radius_ratio(delta_over_delta0: f64) -> f64 {
     }
 }
 
+/// Range of delta/delta_0 of the fast inversion (where nearly every contact of an aggregate
+/// sits: -0.36 delta_c .. 3 delta_0).
+const FAST_D_LO: f64 = -0.3;
+const FAST_D_HI: f64 = 3.0;
+/// Least-squares Chebyshev fit of y(d) on [FAST_D_LO, FAST_D_HI], degree 8, as a monomial in
+/// t = (d - 1.35) / 1.65; max error 4.2e-5, so two Newton steps reach rounding
+/// (error 2.3 e^2 per step: 4e-9, then < 1e-16).
+const Y_FIT: [f64; 9] = [
+    1.0329945717934699,
+    0.14690936052589937,
+    -0.03683607050270044,
+    0.015768929334060166,
+    -0.008287595462146115,
+    0.0016064185929096993,
+    3.118408037942693e-05,
+    0.0040973740847076,
+    -0.003056740882575714,
+];
+
 /// y = sqrt(a/a0), see [`contact_radius_ratio`].
+///
+/// Fast path for FAST_D_LO <= d <= FAST_D_HI: a fixed polynomial start and exactly two Newton
+/// steps (no data-dependent iteration count, still a pure function of d). Elsewhere the
+/// monotone Newton iteration below.
 #[inline]
 fn contact_radius_sqrt(d: f64) -> f64 {
+    if (FAST_D_LO..=FAST_D_HI).contains(&d) {
+        let t = (d - 0.5 * (FAST_D_LO + FAST_D_HI)) * (2.0 / (FAST_D_HI - FAST_D_LO));
+        let mut y = Y_FIT[8];
+        for k in (0..8).rev() {
+            y = y * t + Y_FIT[k];
+        }
+        for _ in 0..2 {
+            let y3 = y * y * y;
+            y -= (3.0 * y3 * y - 2.0 * y - d) / (12.0 * y3 - 2.0);
+        }
+        return y;
+    }
+    contact_radius_sqrt_iterative(d)
+}
+
+/// The monotone Newton iteration of [`contact_radius_ratio`] (any d).
+#[inline(never)]
+fn contact_radius_sqrt_iterative(d: f64) -> f64 {
     // NaN and anything at or below the branch end map to the break point.
     if d.is_nan() || d <= DELTA_NORM_BREAK {
         return Y_BREAK;
@@ -203,6 +244,76 @@ impl ContactState {
     }
 }
 
+/// The sliding and rolling displacements of a contact and r0 (n_i - n_j).e, shared by the
+/// plastic-correction tests and the loads of the engine's pair pass.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SpringParts {
+    ue: f64,
+    zeta: DVec3,
+    xi: DVec3,
+}
+
+impl ContactState {
+    /// The displacements of [`Self::sliding_cm`] and [`Self::rolling_cm`] (same arithmetic).
+    #[inline]
+    pub(crate) fn spring_parts(&self, c: &MaterialConstants, e: DVec3) -> SpringParts {
+        let u = c.r0_cm * (self.n_i - self.n_j);
+        let ue = u.dot(e);
+        SpringParts {
+            ue,
+            zeta: u - ue * e,
+            xi: self.rolling_cm(c),
+        }
+    }
+
+    /// [`Self::apply_plastic_corrections`] when a spring is past its critical value (the same
+    /// tests on the same values, so nothing changes otherwise); returns the parts of the state
+    /// after the corrections and the dissipation (`None` when no correction happened).
+    #[inline]
+    pub(crate) fn correct(
+        &mut self,
+        c: &MaterialConstants,
+        e: DVec3,
+    ) -> (SpringParts, Option<Dissipation>) {
+        let p = self.spring_parts(c, e);
+        if p.zeta.length_squared() > c.xi_s_crit_cm * c.xi_s_crit_cm
+            || p.xi.length_squared() > c.xi_crit_cm * c.xi_crit_cm
+            || self.twist_rad.abs() > c.phi_t_crit_rad
+        {
+            let d = self.apply_plastic_corrections(c, e);
+            (self.spring_parts(c, e), Some(d))
+        } else {
+            (p, None)
+        }
+    }
+
+    /// [`Self::tangential_loads`] from precomputed parts, with `inv_d = 1 / d`; each
+    /// monomer's sliding and rolling torques are summed before one cross product.
+    #[inline]
+    pub(crate) fn loads_from_parts(
+        &self,
+        c: &MaterialConstants,
+        e: DVec3,
+        inv_d: f64,
+        p: &SpringParts,
+    ) -> TangentialLoads {
+        // Sliding: F_i = -k_s lambda zeta, lambda = [r0(n_i - n_j).e]/d;
+        // M_i = -r0 k_s (n_i x zeta), M_j = +r0 k_s (n_j x zeta).
+        // Rolling: M_i = -R k_r (n_i x xi), M_j = -R k_r (n_j x xi).
+        // Twisting: M_i = -k_t phi e, M_j = +k_t phi e.
+        let ks_zeta = c.k_s_dyn_cm * p.zeta;
+        let force_i = -(p.ue * inv_d) * ks_zeta;
+        let slide = c.r0_cm * ks_zeta;
+        let roll = (c.r_reduced_cm * c.k_r_dyn_cm) * p.xi;
+        let tw = (c.k_t_erg * self.twist_rad) * e;
+        TangentialLoads {
+            force_i_dyn: force_i,
+            torque_i_dyn_cm: -self.n_i.cross(slide + roll) - tw,
+            torque_j_dyn_cm: self.n_j.cross(slide - roll) + tw,
+        }
+    }
+}
+
 /// alpha = 1 / [1 - (n.D)^2/|D|^2] compensates the renormalisation of a pointer moved by D
 /// (physics.md §1.6). Guarded: D nearly along n (unphysical) falls back to alpha = 1.
 #[inline]
@@ -306,6 +417,25 @@ mod tests {
             let d = jkr::delta_norm(jkr::X_BREAK * (1.0 + eps));
             let x = contact_radius_ratio(d);
             assert!((jkr::delta_norm(x) - d).abs() < 1e-15, "eps = {eps}");
+        }
+    }
+
+    /// The fast path (polynomial start + two Newton steps) agrees with the monotone iteration
+    /// to a few ulp over its whole range, and both sides of its ends are continuous.
+    #[test]
+    fn fast_inversion_matches_iteration() {
+        let n = 200_000;
+        let mut worst = 0.0f64;
+        for k in 0..=n {
+            let d = FAST_D_LO + (FAST_D_HI - FAST_D_LO) * k as f64 / n as f64;
+            let a = contact_radius_sqrt(d);
+            let b = contact_radius_sqrt_iterative(d);
+            worst = worst.max(((a - b) / b).abs());
+        }
+        assert!(worst < 1e-15, "worst relative difference {worst:e}");
+        for d in [FAST_D_LO, FAST_D_HI] {
+            let (lo, hi) = (d - 1e-12, d + 1e-12);
+            assert!((contact_radius_sqrt(lo) - contact_radius_sqrt(hi)).abs() < 1e-12);
         }
     }
 

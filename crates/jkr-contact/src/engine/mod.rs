@@ -430,12 +430,14 @@ impl Engine {
             damping_g_s: self.damping_g_s,
         };
         for (p, out) in self.pairs.iter().zip(self.pair_load.iter_mut()) {
+            // The same arithmetic as the pair pass (bit-identical restarts).
             *out = match p.contact {
                 Some(st) => {
-                    let r = ctx.pos[p.j as usize] + shift_of(p.shift, ctx.side_cm)
-                        - ctx.pos[p.i as usize];
-                    let d = r.length();
-                    evaluate(&ctx, p, &st, r / d, d)
+                    let r = separation_of(&ctx, p);
+                    let d = r.length_squared().sqrt();
+                    let inv_d = 1.0 / d;
+                    let e = r * inv_d;
+                    evaluate(&ctx, p, &st, e, d, inv_d, &st.spring_parts(ctx.c, e))
                 }
                 None => PairLoad::default(),
             };
@@ -854,6 +856,30 @@ impl Engine {
         self.pairs.len()
     }
 
+    /// Heap bytes held by the engine's buffers (capacities, not lengths): particle state,
+    /// pair list with contact histories, per-pair loads, CSR list and neighbour-search
+    /// scratch. The struct itself and the material are not counted (a few hundred bytes).
+    pub fn memory_bytes(&self) -> usize {
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        b(&self.pos)
+            + b(&self.vel)
+            + b(&self.omega)
+            + b(&self.load)
+            + b(&self.scratch)
+            + b(&self.pairs)
+            + b(&self.pairs_spare)
+            + b(&self.pair_keys)
+            + b(&self.pair_load)
+            + b(&self.pair_load_spare)
+            + b(&self.perm)
+            + b(&self.csr_start)
+            + b(&self.csr)
+            + b(&self.chunk_sums)
+            + self.search.memory_bytes()
+    }
+
     /// Periodic box side L (cm), `None` for open boundaries.
     pub fn box_side_cm(&self) -> Option<f64> {
         self.periodic.then_some(self.side_cm)
@@ -1135,7 +1161,7 @@ impl KickDrift {
 fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
     let c = ctx.c;
     let (i, j) = (q.i as usize, q.j as usize);
-    let r = ctx.pos[j] + shift_of(q.shift, ctx.side_cm) - ctx.pos[i];
+    let r = separation_of(ctx, q);
     let d2 = r.length_squared();
     let two_r0 = 2.0 * c.r0_cm;
     let dt = ctx.dt_s;
@@ -1145,10 +1171,11 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
             return PairLoad::default();
         }
         let d = d2.sqrt();
-        let e = r / d;
+        let inv_d = 1.0 / d;
+        let e = r * inv_d;
         let st = ContactState::fresh(e);
         q.contact = Some(st);
-        let mut load = evaluate(ctx, q, &st, e, d);
+        let mut load = evaluate(ctx, q, &st, e, d, inv_d, &st.spring_parts(c, e));
         // Approach speed over the step (the drift used the mid-step velocities).
         let u = (ctx.vel[i] - ctx.vel[j] - shift_of(q.shift, ctx.rate_cm_s)).dot(e);
         let delta = two_r0 - d;
@@ -1164,7 +1191,8 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
         return load;
     };
     let d = d2.sqrt();
-    let e = r / d;
+    let inv_d = 1.0 / d;
+    let e = r * inv_d;
     let delta = two_r0 - d;
     if delta < -c.delta_c_cm {
         // Breaking: the remaining stored energy is dissipated (physics.md §1.6).
@@ -1186,24 +1214,62 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
         return load;
     }
     // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
-    st.n_i = (ctx.scratch[i].rot * st.n_i).normalize();
-    st.n_j = (ctx.scratch[j].rot * st.n_j).normalize();
+    st.n_i = rotate_pointer(ctx.scratch[i].rot, st.n_i);
+    st.n_j = rotate_pointer(ctx.scratch[j].rot, st.n_j);
     // d(phi_t)/dt = (omega_i - omega_j) . e, with the mid-step angular velocities.
     st.twist_rad += ctx.dt_s * (ctx.omega[i] - ctx.omega[j]).dot(e);
-    let diss = st.apply_plastic_corrections(c, e);
-    q.dissipated_erg[D_ROLL] += diss.rolling_erg;
-    q.dissipated_erg[D_SLIDE] += diss.sliding_erg;
-    q.dissipated_erg[D_TWIST] += diss.twisting_erg;
+    let (parts, diss) = st.correct(c, e);
+    if let Some(diss) = diss {
+        q.dissipated_erg[D_ROLL] += diss.rolling_erg;
+        q.dissipated_erg[D_SLIDE] += diss.sliding_erg;
+        q.dissipated_erg[D_TWIST] += diss.twisting_erg;
+    }
     q.contact = Some(st);
-    evaluate(ctx, q, &st, e, d)
+    evaluate(ctx, q, &st, e, d, inv_d, &parts)
 }
 
-/// Loads of a contact (pure function of the state).
+/// x_j + shift L - x_i (no shift arithmetic for the common unshifted pair).
 #[inline]
-fn evaluate(ctx: &PairCtx, q: &Pair, st: &ContactState, e: DVec3, d: f64) -> PairLoad {
+fn separation_of(ctx: &PairCtx, q: &Pair) -> DVec3 {
+    let (i, j) = (q.i as usize, q.j as usize);
+    if q.shift == [0; 3] {
+        ctx.pos[j] - ctx.pos[i]
+    } else {
+        ctx.pos[j] + shift_of(q.shift, ctx.side_cm) - ctx.pos[i]
+    }
+}
+
+/// A unit pointer rotated by the unit quaternion `q` (v + 2w (b x v) + 2 b x (b x v)) and
+/// renormalised: to first order, n (3 - |n|^2)/2, when |n|^2 is within 1e-8 of 1 (then the
+/// error drops from O(eps) to O(eps^2), as exact as a square root), else exactly.
+#[inline]
+fn rotate_pointer(q: DQuat, v: DVec3) -> DVec3 {
+    let b = DVec3::new(q.x, q.y, q.z);
+    let t = 2.0 * b.cross(v);
+    let w = v + q.w * t + b.cross(t);
+    let n2 = w.length_squared();
+    if (n2 - 1.0).abs() < 1e-8 {
+        w * (1.5 - 0.5 * n2)
+    } else {
+        w.normalize()
+    }
+}
+
+/// Loads of a contact (pure function of the state), from its distance `d`, `inv_d = 1/d`,
+/// the unit vector `e` and the spring parts of its state.
+#[inline]
+fn evaluate(
+    ctx: &PairCtx,
+    q: &Pair,
+    st: &ContactState,
+    e: DVec3,
+    d: f64,
+    inv_d: f64,
+    parts: &pair::SpringParts,
+) -> PairLoad {
     let c = ctx.c;
     let nf = pair::normal_force(c, 2.0 * c.r0_cm - d);
-    let t = st.tangential_loads(c, e, d);
+    let t = st.loads_from_parts(c, e, inv_d, parts);
     // F_n > 0 is repulsive: pushes i away from j, along -e.
     let force_i = t.force_i_dyn - nf.force_dyn * e;
     let damping_i = if ctx.damping_g_s > 0.0 {

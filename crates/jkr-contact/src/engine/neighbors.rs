@@ -20,6 +20,12 @@ pub(crate) struct NeighborSearch {
 }
 
 impl NeighborSearch {
+    /// Heap bytes held by the buffers.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.cells.capacity() * std::mem::size_of::<(u64, u32)>()
+            + self.coords.capacity() * std::mem::size_of::<[i64; 3]>()
+    }
+
     /// Fills `out` with every pair (i < j, shift) whose distance is below `cutoff_cm`, sorted
     /// by (i, j, shift). Periodic positions must lie in [0, side).
     pub(crate) fn find_pairs(
