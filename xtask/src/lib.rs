@@ -4,4 +4,5 @@
 //! * [`bench`]: `cargo xtask bench`, the engine and model benchmarks into `docs/performance.md`.
 
 pub mod bench;
+pub mod bench_lammps;
 pub mod sweep;

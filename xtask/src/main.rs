@@ -83,12 +83,22 @@ struct BenchArgs {
     /// Short runs (smaller sizes, fewer repetitions).
     #[arg(long)]
     quick: bool,
+    /// Our engine and LAMMPS side by side on the same data file, alternating (issue 8;
+    /// xtask/src/bench_lammps.rs). Options after `--`: --data FILE --steps N --reps N --no-2t.
+    #[arg(long)]
+    vs_lammps: bool,
+    /// Options of --vs-lammps (after `--`).
+    #[arg(last = true, requires = "vs_lammps")]
+    vs_lammps_args: Vec<String>,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
         Cmd::Sweep(a) => sweep(a),
+        Cmd::Bench(a) if a.vs_lammps => {
+            xtask::bench_lammps::run(a.quick, a.json, &a.vs_lammps_args).map(|_| ())
+        }
         Cmd::Bench(a) => xtask::bench::run(a.quick, a.json)
             .map(|_| ())
             .map_err(|e| e.to_string()),

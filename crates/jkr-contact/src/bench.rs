@@ -107,6 +107,21 @@ pub struct BenchRun {
     /// Heap bytes held by the engine's buffers at the end ([`Engine::memory_bytes`]).
     #[serde(default)]
     pub memory_bytes: usize,
+    /// CPU time (user + system, all threads of the process) of the timed steps (s), from
+    /// /proc/self/stat (10 ms ticks); `None` where unavailable. Less sensitive than the wall
+    /// time to a busy machine (descheduled time does not count).
+    #[serde(default)]
+    pub cpu_s: Option<f64>,
+}
+
+/// CPU time of this process so far (s), Linux /proc/self/stat (utime + stime, 100 Hz ticks).
+pub fn process_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// The whole benchmark.
@@ -218,6 +233,7 @@ pub fn run_bench_state(
             let r0 = e.pair_list_rebuilds();
             let mut contact_sum = 0u64;
             let mut pair_sum = 0u64;
+            let cpu0 = process_cpu_s();
             let t0 = Instant::now();
             let chunk = 10u64;
             let mut done = 0;
@@ -229,6 +245,7 @@ pub fn run_bench_state(
                 pair_sum += k * e.pair_list_len() as u64;
             }
             let wall = t0.elapsed().as_secs_f64().max(1e-9);
+            let cpu_s = process_cpu_s().zip(cpu0).map(|(a, b)| a - b);
             let run = BenchRun {
                 threads: t,
                 steps,
@@ -240,6 +257,7 @@ pub fn run_bench_state(
                 mean_contacts: contact_sum as f64 / steps.max(1) as f64,
                 ledger_relative_error: e.ledger().relative_error_since(&l0),
                 memory_bytes: e.memory_bytes(),
+                cpu_s,
             };
             Ok((run, e.positions().to_vec()))
         })?;

@@ -1,0 +1,490 @@
+//! `cargo xtask bench --vs-lammps`: our engine and LAMMPS side by side on the same data file
+//! (issue 8), alternating, several times, on this machine.
+//!
+//! The aggregate is `shared/bench/lammps/make_aggregate.py -n 16000 --migrate 0.5 --seed 1`
+//! (generated once into `$TMPDIR/lmpbench/` unless `--data` names a file). LAMMPS runs
+//! `shared/bench/lammps/in.aggregate` (JKR + linear-history sliding + sds rolling + sds
+//! twisting, dt = 1e-12 s, normal damping eta_n = 1e8 1/s m_eff because its granular JKR
+//! needs some damping model); ours runs the same monomers, velocities and dt with k_n = 0
+//! (`jkr-contact bench --state`, release build), contacts where the spheres touch.
+//! Rates are monomer-steps per second of the timed loop only (LAMMPS "Loop time"; ours the
+//! stepping after 10 warm-up steps); every ratio is taken between neighbouring runs, and the
+//! median and the min..max spread over the repetitions are printed. On a busy machine the
+//! wall-clock rates mostly measure the scheduler; the rates per CPU second (ours from
+//! /proc/self/stat, LAMMPS from its "% CPU use") are printed next to them.
+//!
+//! Options after `--`: `--data FILE`, `--steps N` (default 1000, `--quick` 300),
+//! `--reps N` (default 3, `--quick` 2), `--no-2t` (skip the two-thread / two-rank runs).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::{json, Value};
+
+use crate::bench::workspace_root;
+
+/// How to get LAMMPS when `lmp` is missing.
+pub const INSTALL_HINT: &str = "LAMMPS not found (no `lmp` on PATH): install Debian's package \
+     with `apt-get update && apt-get install -y lammps` (it has pair_style granular), and \
+     `openmpi-bin` for the two-rank run";
+
+/// Time step of the comparison (s), as in in.aggregate.
+pub const DT_S: f64 = 1e-12;
+
+#[derive(Debug, Clone)]
+struct Opts {
+    data: Option<PathBuf>,
+    steps: u64,
+    reps: usize,
+    two: bool,
+}
+
+fn parse_opts(quick: bool, extra: &[String]) -> Result<Opts, String> {
+    let mut o = Opts {
+        data: None,
+        steps: if quick { 300 } else { 1000 },
+        reps: if quick { 2 } else { 3 },
+        two: true,
+    };
+    let mut it = extra.iter();
+    while let Some(a) = it.next() {
+        let mut val = |name: &str| {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{name} needs a value"))
+        };
+        match a.as_str() {
+            "--data" => o.data = Some(PathBuf::from(val("--data")?)),
+            "--steps" => {
+                o.steps = val("--steps")?
+                    .parse()
+                    .map_err(|_| "--steps: allowed a count >= 1".to_string())?
+            }
+            "--reps" => {
+                o.reps = val("--reps")?
+                    .parse()
+                    .map_err(|_| "--reps: allowed a count >= 1".to_string())?
+            }
+            "--no-2t" => o.two = false,
+            other => {
+                return Err(format!(
+                    "--vs-lammps: unknown option {other} (allowed: --data FILE, --steps N, --reps N, --no-2t)"
+                ))
+            }
+        }
+    }
+    if o.steps == 0 || o.reps == 0 {
+        return Err("--steps and --reps: allowed counts >= 1".into());
+    }
+    Ok(o)
+}
+
+fn on_path(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+}
+
+fn loadavg() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse().ok()))
+        .unwrap_or(f64::NAN)
+}
+
+/// Median and (min, max) of a non-empty list.
+pub fn median_spread(v: &[f64]) -> (f64, f64, f64) {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if s.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    s.sort_by(|a, b| a.total_cmp(b));
+    let n = s.len();
+    let med = if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    };
+    (med, s[0], s[n - 1])
+}
+
+/// One LAMMPS run's parsed summary.
+#[derive(Debug, Clone, Default)]
+pub struct LammpsRun {
+    /// Loop time (s).
+    pub loop_s: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Atoms.
+    pub atoms: u64,
+    /// LAMMPS' own "% CPU use".
+    pub cpu_pct: f64,
+    /// "Per MPI rank memory allocation" max (MB).
+    pub mem_mb_per_rank: f64,
+}
+
+/// Parses LAMMPS' screen output.
+pub fn parse_lammps(out: &str) -> Option<LammpsRun> {
+    let mut r = LammpsRun::default();
+    let line = out.lines().find(|l| l.starts_with("Loop time of "))?;
+    // Loop time of T on P procs for S steps with N atoms
+    let w: Vec<&str> = line.split_whitespace().collect();
+    r.loop_s = w.get(3)?.parse().ok()?;
+    r.steps = w.get(8)?.parse().ok()?;
+    r.atoms = w.get(11)?.parse().ok()?;
+    if let Some(l) = out.lines().find(|l| l.contains("% CPU use")) {
+        r.cpu_pct = l
+            .split('%')
+            .next()
+            .and_then(|x| x.trim().parse().ok())
+            .unwrap_or(f64::NAN);
+    }
+    if let Some(l) = out
+        .lines()
+        .find(|l| l.contains("Per MPI rank memory allocation"))
+    {
+        // ... = min | avg | max Mbytes
+        r.mem_mb_per_rank = l
+            .rsplit('|')
+            .next()
+            .and_then(|x| x.split_whitespace().next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or(f64::NAN);
+    }
+    Some(r)
+}
+
+fn run_lammps(
+    lmp: &Path,
+    mpirun: Option<&Path>,
+    np: usize,
+    input: &Path,
+    data: &Path,
+    steps: u64,
+    wd: &Path,
+) -> Result<LammpsRun, String> {
+    let mut cmd = match (np, mpirun) {
+        (1, _) => Command::new(lmp),
+        (_, Some(m)) => {
+            let mut c = Command::new(m);
+            c.args(["--allow-run-as-root", "-np", &np.to_string()])
+                .arg(lmp);
+            c
+        }
+        (_, None) => return Err("mpirun not found".into()),
+    };
+    cmd.current_dir(wd)
+        .arg("-in")
+        .arg(input)
+        .args(["-var", "data"])
+        .arg(data)
+        .args(["-var", "nsteps", &steps.to_string()])
+        .args(["-var", "thermoN", &steps.to_string()])
+        .args(["-log", "none"]);
+    let out = cmd.output().map_err(|e| format!("lmp: {e}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        return Err(format!(
+            "lmp (np {np}) failed: {}",
+            text.lines().rev().take(5).collect::<Vec<_>>().join(" / ")
+        ));
+    }
+    parse_lammps(&text).ok_or_else(|| "lmp: no 'Loop time' line in its output".to_string())
+}
+
+/// One run of ours: (monomer-steps per wall second, per CPU second, engine bytes per monomer).
+fn run_ours(
+    bin: &Path,
+    state: &Path,
+    steps: u64,
+    threads: usize,
+) -> Result<(f64, f64, f64), String> {
+    let out = Command::new(bin)
+        .args(["bench", "--state"])
+        .arg(state)
+        .args(["--dt-s", &DT_S.to_string()])
+        .args(["--steps", &steps.to_string()])
+        .args(["--threads", &threads.to_string(), "--json"])
+        .output()
+        .map_err(|e| format!("{}: {e}", bin.display()))?;
+    if !out.status.success() {
+        return Err(format!(
+            "jkr-contact bench failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    let v: Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("jkr-contact bench: output is not JSON: {e}"))?;
+    let run = &v["runs"][0];
+    let rate = run["monomer_steps_per_s"].as_f64().unwrap_or(f64::NAN);
+    let n = v["monomers"].as_f64().unwrap_or(f64::NAN);
+    let bytes = run["memory_bytes"].as_f64().unwrap_or(f64::NAN);
+    let cpu = run["cpu_s"].as_f64().unwrap_or(f64::NAN);
+    Ok((rate, n * steps as f64 / cpu, bytes / n))
+}
+
+fn data_file(o: &Opts, bench_dir: &Path, work: &Path) -> Result<PathBuf, String> {
+    if let Some(d) = &o.data {
+        return Ok(d.clone());
+    }
+    let d = work.join("data.agg16k");
+    if d.is_file() {
+        return Ok(d);
+    }
+    std::fs::create_dir_all(work).map_err(|e| format!("{}: {e}", work.display()))?;
+    let script = bench_dir.join("make_aggregate.py");
+    eprintln!(
+        "bench: generating {} ({} -n 16000 --migrate 0.5 --seed 1)",
+        d.display(),
+        script.display()
+    );
+    let st = Command::new("python3")
+        .arg(&script)
+        .args(["-n", "16000", "--migrate", "0.5", "--seed", "1", "-o"])
+        .arg(&d)
+        .status()
+        .map_err(|e| format!("python3: {e}"))?;
+    if !st.success() {
+        return Err(format!("{} failed", script.display()));
+    }
+    Ok(d)
+}
+
+/// Runs the comparison; prints a table (or JSON) and returns the JSON summary.
+pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, String> {
+    let o = parse_opts(quick, extra)?;
+    let root = workspace_root();
+    let bench_dir = root.parent().unwrap_or(&root).join("shared/bench/lammps");
+    let tmp = std::env::var_os("TMPDIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("/tmp"));
+    let work = tmp.join("lmpbench");
+    let lmp = on_path("lmp");
+    let mpirun = on_path("mpirun");
+    if lmp.is_none() {
+        eprintln!("bench: {INSTALL_HINT}; timing our engine only");
+    }
+    let data = data_file(&o, &bench_dir, &work)?;
+    let data = std::path::absolute(&data).unwrap_or(data);
+
+    eprintln!("bench: building jkr-contact (release)");
+    let st = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .current_dir(&root)
+        .args([
+            "build",
+            "--release",
+            "-p",
+            "jkr-contact",
+            "--bin",
+            "jkr-contact",
+        ])
+        .status()
+        .map_err(|e| format!("cargo build: {e}"))?;
+    if !st.success() {
+        return Err("jkr-contact release build failed".into());
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    let bin = target.join("release").join("jkr-contact");
+
+    // Same monomers, velocities and spins as the LAMMPS data file (aggregate-gen's import).
+    let tdir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let agg = aggregate_gen::read_lammps_data(
+        &data,
+        &jkr_contact::Material::ice(),
+        &aggregate_gen::ImportOptions::default(),
+    )
+    .map_err(|e| format!("{}: {e}", data.display()))?;
+    let n = agg.monomers();
+    let state = tdir.path().join("state.json");
+    agg.write(&state).map_err(|e| e.to_string())?;
+    let input = bench_dir.join("in.aggregate");
+
+    let mut ours1 = Vec::new();
+    let mut ours1_cpu = Vec::new();
+    let mut lmp1_cpu = Vec::new();
+    let mut ratio1_cpu = Vec::new();
+    let mut ours2 = Vec::new();
+    let mut lmp1 = Vec::new();
+    let mut lmp2 = Vec::new();
+    let mut ratio1 = Vec::new();
+    let mut speed2 = Vec::new();
+    let mut ratio2 = Vec::new();
+    let mut lmp_speed2 = Vec::new();
+    let mut bytes = f64::NAN;
+    let mut lmp_mem_mb = f64::NAN;
+    let mut loads = Vec::new();
+    for rep in 0..o.reps {
+        loads.push(loadavg());
+        let (r1, c1, b) = run_ours(&bin, &state, o.steps, 1)?;
+        bytes = b;
+        ours1.push(r1);
+        ours1_cpu.push(c1);
+        eprintln!("bench: rep {rep}: ours 1 thread {r1:.3e} monomer-steps/s");
+        let mut l1 = f64::NAN;
+        if let Some(lmp) = &lmp {
+            let r = run_lammps(lmp, None, 1, &input, &data, o.steps, tdir.path())?;
+            l1 = r.atoms as f64 * r.steps as f64 / r.loop_s;
+            lmp_mem_mb = r.mem_mb_per_rank;
+            lmp1.push(l1);
+            ratio1.push(r1 / l1);
+            let l1c = l1 / (0.01 * r.cpu_pct);
+            lmp1_cpu.push(l1c);
+            ratio1_cpu.push(c1 / l1c);
+            eprintln!(
+                "bench: rep {rep}: LAMMPS 1 rank {l1:.3e} monomer-steps/s ({}% CPU)",
+                r.cpu_pct
+            );
+        }
+        if o.two {
+            let (r2, _, _) = run_ours(&bin, &state, o.steps, 2)?;
+            ours2.push(r2);
+            speed2.push(r2 / r1);
+            eprintln!("bench: rep {rep}: ours 2 threads {r2:.3e} monomer-steps/s");
+            if let (Some(lmp), Some(_)) = (&lmp, &mpirun) {
+                match run_lammps(
+                    lmp,
+                    mpirun.as_deref(),
+                    2,
+                    &input,
+                    &data,
+                    o.steps,
+                    tdir.path(),
+                ) {
+                    Ok(r) => {
+                        let l2 = r.atoms as f64 * r.steps as f64 / r.loop_s;
+                        lmp2.push(l2);
+                        ratio2.push(r2 / l2);
+                        lmp_speed2.push(l2 / l1);
+                        eprintln!("bench: rep {rep}: LAMMPS 2 ranks {l2:.3e} monomer-steps/s");
+                    }
+                    Err(e) => eprintln!("bench: LAMMPS 2 ranks: {e}"),
+                }
+            }
+        }
+    }
+    let ms = |v: &[f64]| {
+        let (m, lo, hi) = median_spread(v);
+        json!({"median": m, "min": lo, "max": hi, "runs": v})
+    };
+    let med = |v: &[f64]| {
+        let m = median_spread(v).0;
+        if m.is_finite() {
+            json!(m)
+        } else {
+            Value::Null
+        }
+    };
+    let out = json!({
+        "ours_1t_msps": med(&ours1),
+        "lammps_1r_msps": med(&lmp1),
+        "ratio_1t": med(&ratio1),
+        "ours_2t_msps": med(&ours2),
+        "speedup_2t": med(&speed2),
+        "bytes_per_monomer": if bytes.is_finite() { json!(bytes) } else { Value::Null },
+        "ours_1t_msps_per_cpu_s": med(&ours1_cpu),
+        "lammps_1r_msps_per_cpu_s": med(&lmp1_cpu),
+        "ratio_1t_cpu": med(&ratio1_cpu),
+        "lammps_2r_msps": med(&lmp2),
+        "ratio_2t_vs_lammps_2r": med(&ratio2),
+        "lammps_speedup_2r": med(&lmp_speed2),
+        "lammps_bytes_per_monomer": if lmp_mem_mb.is_finite() { json!(lmp_mem_mb * 1048576.0 / n as f64) } else { Value::Null },
+        "detail": {
+            "ours_1t_msps": ms(&ours1), "lammps_1r_msps": ms(&lmp1), "ratio_1t": ms(&ratio1),
+            "ours_2t_msps": ms(&ours2), "speedup_2t": ms(&speed2),
+            "ours_1t_msps_per_cpu_s": ms(&ours1_cpu), "lammps_1r_msps_per_cpu_s": ms(&lmp1_cpu),
+            "ratio_1t_cpu": ms(&ratio1_cpu),
+            "lammps_2r_msps": ms(&lmp2), "ratio_2t_vs_lammps_2r": ms(&ratio2),
+            "loadavg_before_rep": loads,
+        },
+        "monomers": n,
+        "steps": o.steps,
+        "reps": o.reps,
+        "dt_s": DT_S,
+        "data": data.display().to_string(),
+        "lammps": lmp.as_ref().map(|p| p.display().to_string()),
+    });
+    if json_out {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+        );
+    } else {
+        let f = |v: &[f64]| {
+            let (m, lo, hi) = median_spread(v);
+            format!("{m:.3e} ({lo:.3e}..{hi:.3e})")
+        };
+        let g = |v: &[f64]| {
+            let (m, lo, hi) = median_spread(v);
+            format!("{m:.2} ({lo:.2}..{hi:.2})")
+        };
+        println!(
+            "{n} monomers, {} steps, dt = {DT_S} s, {} alternating repetitions, load average {:?}",
+            o.steps, o.reps, loads
+        );
+        println!("monomer-steps/s, median (min..max):");
+        println!("  ours, 1 thread     {}", f(&ours1));
+        if lmp.is_some() {
+            println!("  LAMMPS, 1 rank     {}", f(&lmp1));
+            println!("  ratio 1t/1r        {}", g(&ratio1));
+            println!(
+                "  per CPU second: ours {}, LAMMPS {}, ratio {}",
+                f(&ours1_cpu),
+                f(&lmp1_cpu),
+                g(&ratio1_cpu)
+            );
+        } else {
+            println!("  LAMMPS             not run: {INSTALL_HINT}");
+        }
+        if o.two {
+            println!("  ours, 2 threads    {}", f(&ours2));
+            println!("  speed-up 2t/1t     {}", g(&speed2));
+            if !lmp2.is_empty() {
+                println!("  LAMMPS, 2 ranks    {}", f(&lmp2));
+                println!("  ratio 2t/2r        {}", g(&ratio2));
+                println!("  LAMMPS 2r/1r       {}", g(&lmp_speed2));
+            }
+        }
+        println!("  ours bytes/monomer {bytes:.0} (engine buffers incl. contacts)");
+        if lmp_mem_mb.is_finite() {
+            println!(
+                "  LAMMPS bytes/monomer {:.0} (its per-rank memory estimate)",
+                lmp_mem_mb * 1048576.0 / n as f64
+            );
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_lammps_summary() {
+        let out = "Per MPI rank memory allocation (min/avg/max) = 17.44 | 17.44 | 17.44 Mbytes\n\
+                   Loop time of 5.8 on 1 procs for 1000 steps with 16000 atoms\n\n\
+                   99.1% CPU use with 1 MPI tasks x 1 OpenMP threads\n";
+        let r = parse_lammps(out).unwrap();
+        assert_eq!((r.steps, r.atoms), (1000, 16000));
+        assert_eq!(r.loop_s, 5.8);
+        assert_eq!(r.cpu_pct, 99.1);
+        assert_eq!(r.mem_mb_per_rank, 17.44);
+    }
+
+    #[test]
+    fn median_and_spread() {
+        assert_eq!(median_spread(&[3.0, 1.0, 2.0]), (2.0, 1.0, 3.0));
+        assert_eq!(median_spread(&[4.0, 1.0]), (2.5, 1.0, 4.0));
+        assert!(median_spread(&[]).0.is_nan());
+    }
+
+    #[test]
+    fn options() {
+        let o = parse_opts(true, &["--steps".into(), "50".into(), "--no-2t".into()]).unwrap();
+        assert_eq!((o.steps, o.reps, o.two), (50, 2, false));
+        assert!(parse_opts(false, &["--bogus".into()]).is_err());
+    }
+}
