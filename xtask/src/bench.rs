@@ -135,11 +135,12 @@ pub fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, Strin
         }
         serde_json::Value::Array(a) => {
             for (i, x) in a.iter().enumerate() {
-                // Arrays of named records read better by name than by index.
+                // Arrays of records read better by name (or thread count) than by index.
                 let name = x
                     .get("name")
                     .and_then(|n| n.as_str())
                     .map(str::to_string)
+                    .or_else(|| x.get("threads").map(|t| format!("threads={t}")))
                     .unwrap_or_else(|| i.to_string());
                 let p = if prefix.is_empty() {
                     name
@@ -156,7 +157,18 @@ pub fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, Strin
                 }
             }
         }
-        serde_json::Value::Number(n) => out.push((prefix.to_string(), n.to_string())),
+        serde_json::Value::Number(n) => {
+            // Four significant digits: the machine's noise is larger than that.
+            let text = match (n.as_i64(), n.as_f64()) {
+                (Some(i), _) => i.to_string(),
+                (None, Some(f)) if f != 0.0 && !(1e-3..1e5).contains(&f.abs()) => {
+                    format!("{f:.3e}")
+                }
+                (None, Some(f)) => format!("{}", (f * 1e4).round() / 1e4),
+                _ => n.to_string(),
+            };
+            out.push((prefix.to_string(), text))
+        }
         serde_json::Value::String(s) => out.push((prefix.to_string(), s.clone())),
         serde_json::Value::Bool(b) => out.push((prefix.to_string(), b.to_string())),
         serde_json::Value::Null => out.push((prefix.to_string(), "null".into())),
