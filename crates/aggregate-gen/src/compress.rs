@@ -27,6 +27,10 @@ use crate::sim::{
 pub const PHI_MAX: f64 = std::f64::consts::SQRT_2 * PI / 6.0;
 
 /// Default dimensionless strain rate C_v (calibration in docs/validation.md, aggregate-gen).
+///
+/// Calibrated with N = 1024. The images close in at C_v L / t_c, which grows with the box,
+/// so at N = 16384 this rate is not quasi-static at low phi (measured; see the docs): scale it
+/// down about as N^(-1/3) or slower for large aggregates.
 pub const DEFAULT_STRAIN_RATE: f64 = 1e-4;
 
 /// Largest accepted strain rate: beyond it the box closes by 1% per t_c and nothing is
@@ -370,6 +374,12 @@ pub fn compress_with_progress(
     );
     p.insert("initial_box_side_cm".into(), json!(side0));
     p.insert("initial_filling_factor".into(), json!(phi0));
+    // Speed at which the images close in across a face, C_v L / t_c: the calibration at one N
+    // does not carry over to a larger N at the same C_v (docs/validation.md, aggregate-gen).
+    p.insert(
+        "initial_face_speed_cm_s".into(),
+        json!(params.strain_rate * side0 / c.t_c_s),
+    );
     p.insert("compression_steps".into(), json!(steps));
     p.insert("reached_target".into(), json!(reached));
     p.insert("final_filling_factor".into(), json!(final_phi));
