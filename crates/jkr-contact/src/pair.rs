@@ -59,7 +59,7 @@ const Y_FIT: [f64; 9] = [
 /// Fast path for FAST_D_LO <= d <= FAST_D_HI: a fixed polynomial start and exactly two Newton
 /// steps (no data-dependent iteration count, still a pure function of d). Elsewhere the
 /// monotone Newton iteration below.
-#[inline]
+#[inline(always)]
 fn contact_radius_sqrt(d: f64) -> f64 {
     if (FAST_D_LO..=FAST_D_HI).contains(&d) {
         let t = (d - 0.5 * (FAST_D_LO + FAST_D_HI)) * (2.0 / (FAST_D_HI - FAST_D_LO));
@@ -115,7 +115,7 @@ pub struct NormalForce {
 }
 
 /// JKR normal force at compression `delta_cm` (physics.md §1.2).
-#[inline]
+#[inline(always)]
 pub fn normal_force(c: &MaterialConstants, delta_cm: f64) -> NormalForce {
     let y = contact_radius_sqrt(delta_cm / c.delta_0_cm);
     let y3 = y * y * y;
@@ -163,7 +163,7 @@ impl ContactState {
     }
 
     /// Rolling displacement xi = R (n_i + n_j) (physics.md §1.5).
-    #[inline]
+    #[inline(always)]
     pub fn rolling_cm(&self, c: &MaterialConstants) -> DVec3 {
         c.r_reduced_cm * (self.n_i + self.n_j)
     }
@@ -255,7 +255,7 @@ pub(crate) struct SpringParts {
 
 impl ContactState {
     /// The displacements of [`Self::sliding_cm`] and [`Self::rolling_cm`] (same arithmetic).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn spring_parts(&self, c: &MaterialConstants, e: DVec3) -> SpringParts {
         let u = c.r0_cm * (self.n_i - self.n_j);
         let ue = u.dot(e);
@@ -269,7 +269,7 @@ impl ContactState {
     /// [`Self::apply_plastic_corrections`] when a spring is past its critical value (the same
     /// tests on the same values, so nothing changes otherwise); returns the parts of the state
     /// after the corrections and the dissipation (`None` when no correction happened).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn correct(
         &mut self,
         c: &MaterialConstants,
@@ -289,7 +289,7 @@ impl ContactState {
 
     /// [`Self::tangential_loads`] from precomputed parts, with `inv_d = 1 / d`; each
     /// monomer's sliding and rolling torques are summed before one cross product.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn loads_from_parts(
         &self,
         c: &MaterialConstants,

@@ -7,8 +7,9 @@
 //! list); all scalar reductions use fixed chunks summed in order. Results are therefore
 //! bit-identical for any number of rayon threads.
 //!
-//! Step loop without allocation: every buffer is reused; the pair list is rebuilt only when
-//! some monomer moved more than half the skin since the last build.
+//! Step loop without allocation except in a pair-list rebuild, which happens only when some
+//! monomer moved more than half the skin since the last build (the rebuild's merge and search
+//! buffers are released afterwards, halving the memory held between rebuilds).
 
 mod config;
 mod neighbors;
@@ -52,11 +53,6 @@ struct Pair {
     /// Energy dissipated by this pair (rolling, sliding, twisting, breaking) since it entered
     /// the pair list; folded into the engine totals when it leaves.
     dissipated_erg: [f64; 4],
-    /// Make/break timing correction of the last event: extra impulse on i (j gets its
-    /// negative) and angular impulses on i and j, applied in the second half kick of the step
-    /// whose `PairLoad::event` is set (see `update_pair`). Kept here, not in the per-step
-    /// loads, so the accumulation reads less memory.
-    impulse: [DVec3; 3],
 }
 
 impl Pair {
@@ -66,6 +62,13 @@ impl Pair {
 }
 
 /// Forces of one pair at the last evaluation.
+///
+/// Make/break timing correction (see `update_pair`): `event_k` = tau - dt/2 is nonzero in the
+/// step that made or broke the contact. Made (the pair has a contact): the loads are the
+/// contact's and i gets the extra impulse k (force_i + damping_i) (j its negative). Broken
+/// (no contact): the entry carries the last loads of the contact, which exert no force any
+/// more, only the impulses k (force_i + damping_i) on i (negative on j) and the angular
+/// impulses k torque_i and k torque_j, applied in the second half kick of that step.
 #[derive(Debug, Clone, Copy, Default)]
 struct PairLoad {
     /// Conservative force on i (JKR normal + sliding); j gets its negative.
@@ -74,10 +77,8 @@ struct PairLoad {
     damping_i: DVec3,
     torque_i: DVec3,
     torque_j: DVec3,
-    /// force_i . shift (for the boundary work of a moving box).
-    boundary: f64,
-    /// True when this step made or broke the contact (`Pair::impulse` is then set).
-    event: bool,
+    /// tau - dt/2 of this step's make/break event, 0 without one.
+    event_k: f64,
 }
 
 /// Per-monomer sums of the pair loads.
@@ -86,8 +87,6 @@ struct Load {
     force: DVec3,
     damping: DVec3,
     torque: DVec3,
-    impulse: DVec3,
-    ang_impulse: DVec3,
 }
 
 /// Per-monomer scratch of one step.
@@ -437,7 +436,18 @@ impl Engine {
                     let d = r.length_squared().sqrt();
                     let inv_d = 1.0 / d;
                     let e = r * inv_d;
-                    evaluate(&ctx, p, &st, e, d, inv_d, &st.spring_parts(ctx.c, e))
+                    let (i, j) = (p.i as usize, p.j as usize);
+                    evaluate(
+                        &ctx,
+                        i,
+                        j,
+                        p.shift,
+                        &st,
+                        e,
+                        d,
+                        inv_d,
+                        &st.spring_parts(ctx.c, e),
+                    )
                 }
                 None => PairLoad::default(),
             };
@@ -473,6 +483,9 @@ impl Engine {
         }
         self.pairs_spare.clear();
         self.pair_load_spare.clear();
+        // Exact capacity for the usual case (every old pair still a candidate).
+        self.pairs_spare.reserve_exact(self.pair_keys.len());
+        self.pair_load_spare.reserve_exact(self.pair_keys.len());
         let (mut a, mut b) = (0usize, 0usize);
         let (old, new) = (&self.pairs, &self.pair_keys);
         while a < old.len() || b < new.len() {
@@ -511,7 +524,6 @@ impl Engine {
                         shift,
                         contact: None,
                         dissipated_erg: [0.0; 4],
-                        impulse: [DVec3::ZERO; 3],
                     });
                     self.pair_load_spare.push(PairLoad::default());
                     b += 1;
@@ -553,6 +565,14 @@ impl Engine {
         self.side_at_rebuild_cm = self.side_cm;
         let chunks = self.pairs.len().max(n).div_ceil(SUM_CHUNK);
         self.chunk_sums.resize(chunks, 0.0);
+        // The merge and search buffers are needed only here: release them (rebuilds are rare,
+        // one allocation each costs far less than the search) so that the engine holds about
+        // half the memory between rebuilds.
+        self.pairs_spare = Vec::new();
+        self.pair_load_spare = Vec::new();
+        self.pair_keys = Vec::new();
+        self.perm = Vec::new();
+        self.search = NeighborSearch::default();
         self.rebuilds += 1;
     }
 
@@ -564,34 +584,19 @@ impl Engine {
         self.pairs.len() >= PAR_MIN_ITEMS
     }
 
-    /// Sums the pair loads per monomer in CSR order (fixed, thread-independent).
+    /// Sums the pair loads per monomer in CSR order (fixed, thread-independent), without the
+    /// event impulses (the initial loads).
     fn accumulate_loads(&mut self) {
         let (csr_start, csr, pl, pairs) =
             (&self.csr_start, &self.csr, &self.pair_load, &self.pairs);
         let body = |k: usize, l: &mut Load| {
-            let mut acc = Load::default();
-            for &e in &csr[csr_start[k] as usize..csr_start[k + 1] as usize] {
-                let k = (e >> 1) as usize;
-                let q = &pl[k];
-                if e & 1 == 0 {
-                    acc.force += q.force_i;
-                    acc.damping += q.damping_i;
-                    acc.torque += q.torque_i;
-                    if q.event {
-                        acc.impulse += pairs[k].impulse[0];
-                        acc.ang_impulse += pairs[k].impulse[1];
-                    }
-                } else {
-                    acc.force -= q.force_i;
-                    acc.damping -= q.damping_i;
-                    acc.torque += q.torque_j;
-                    if q.event {
-                        acc.impulse -= pairs[k].impulse[0];
-                        acc.ang_impulse += pairs[k].impulse[2];
-                    }
-                }
-            }
-            *l = acc;
+            // Always with the damping sum (initial loads, rare).
+            *l = monomer_sum::<true>(
+                &csr[csr_start[k] as usize..csr_start[k + 1] as usize],
+                pl,
+                pairs,
+            )
+            .0;
         };
         if self.pos.len() >= PAR_MIN_ITEMS {
             self.load
@@ -611,8 +616,34 @@ impl Engine {
         if !self.periodic {
             return 0.0;
         }
+        // G = sum over contacts of force_i . shift, in fixed chunks of the pair list.
+        let (pairs, loads) = (&self.pairs, &self.pair_load);
+        let chunks = pairs.len().div_ceil(SUM_CHUNK);
+        if self.chunk_sums.len() < chunks {
+            self.chunk_sums.resize(chunks, 0.0);
+        }
+        let chunk_sum = |(k, s): (usize, &mut f64)| {
+            let r = k * SUM_CHUNK..((k + 1) * SUM_CHUNK).min(pairs.len());
+            *s = pairs[r.clone()]
+                .iter()
+                .zip(&loads[r])
+                .map(|(p, q)| {
+                    if p.contact.is_some() && p.shift != [0; 3] {
+                        q.force_i.dot(shift_of(p.shift, 1.0))
+                    } else {
+                        0.0
+                    }
+                })
+                .sum::<f64>();
+        };
         let par = self.parallel_pairs();
-        det_sum(&self.pair_load, &mut self.chunk_sums, par, |q| q.boundary)
+        let sums = &mut self.chunk_sums[..chunks];
+        if par {
+            sums.par_iter_mut().enumerate().for_each(chunk_sum);
+        } else {
+            sums.iter_mut().enumerate().for_each(chunk_sum);
+        }
+        sums.iter().sum()
     }
 
     // ------------------------------------------------------------------ stepping
@@ -640,24 +671,30 @@ impl Engine {
             side_cm: side_new,
             rate_cm_s: self.rate_cm_s,
         };
-        // First half kick, drift, rotation of this step, wraps.
-        let body = |(((x, v), w), (l, s)): FirstHalfItem| p.first_half(x, v, w, l, s);
-        if self.parallel_particles() {
+        // First half kick, drift, rotation of this step, wraps; the largest squared
+        // displacement since the last rebuild (max is exact in any order).
+        let body = |(((x, v), w), (l, s)): FirstHalfItem| {
+            p.first_half(x, v, w, l, s);
+            s.disp.length_squared()
+        };
+        let max_disp2 = if self.parallel_particles() {
             self.pos
                 .par_iter_mut()
                 .zip(self.vel.par_iter_mut())
                 .zip(self.omega.par_iter_mut())
                 .zip(self.load.par_iter().zip(self.scratch.par_iter_mut()))
                 .with_min_len(PAR_MIN_LEN)
-                .for_each(body);
+                .map(body)
+                .reduce(|| 0.0, f64::max)
         } else {
             self.pos
                 .iter_mut()
                 .zip(self.vel.iter_mut())
                 .zip(self.omega.iter_mut())
                 .zip(self.load.iter().zip(self.scratch.iter_mut()))
-                .for_each(body);
-        }
+                .map(body)
+                .fold(0.0, f64::max)
+        };
         self.side_cm = side_new;
         let any_wrap = self.periodic && self.scratch.iter().any(|s| s.wrap != [0; 3]);
         if any_wrap {
@@ -673,18 +710,6 @@ impl Engine {
                 det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.wrap_ke);
         }
         // Rebuild when a pair may have closed by more than the skin: 2 max|disp| + sqrt(3)|dL|.
-        let max_disp2 = if self.parallel_particles() {
-            self.scratch
-                .par_iter()
-                .with_min_len(PAR_MIN_LEN)
-                .map(|s| s.disp.length_squared())
-                .reduce(|| 0.0, f64::max)
-        } else {
-            self.scratch
-                .iter()
-                .map(|s| s.disp.length_squared())
-                .fold(0.0, f64::max)
-        };
         let box_drift = 3f64.sqrt() * (self.side_cm - self.side_at_rebuild_cm).abs();
         if 2.0 * max_disp2.sqrt() + box_drift > self.skin_cm {
             self.rebuild_pair_list();
@@ -706,30 +731,40 @@ impl Engine {
                 .par_iter_mut()
                 .zip(self.pair_load.par_iter_mut())
                 .with_min_len(PAR_MIN_LEN / 2)
-                .for_each(|(q, out)| *out = update_pair(&ctx, q, out));
+                .for_each(|(q, out)| update_pair(&ctx, q, out));
         } else {
             self.pairs
                 .iter_mut()
                 .zip(self.pair_load.iter_mut())
-                .for_each(|(q, out)| *out = update_pair(&ctx, q, out));
+                .for_each(|(q, out)| update_pair(&ctx, q, out));
         }
-        self.accumulate_loads();
-        // Second half kick.
-        let body2 = |((v, w), (l, s)): ((&mut DVec3, &mut DVec3), (&Load, &mut Scratch))| {
-            p.second_half(v, w, l, s)
+        // Per-monomer sums of the pair loads in CSR order, fused with the second half kick.
+        let (csr_start, csr, pl, pairs) =
+            (&self.csr_start, &self.csr, &self.pair_load, &self.pairs);
+        let body2 = |(k, ((v, w), (l, s))): SecondHalfItem| {
+            let range = csr_start[k] as usize..csr_start[k + 1] as usize;
+            let (sum, imp, ang) = if p.damping {
+                monomer_sum::<true>(&csr[range], pl, pairs)
+            } else {
+                monomer_sum::<false>(&csr[range], pl, pairs)
+            };
+            *l = sum;
+            p.second_half(v, w, l, imp, ang, s);
         };
         if self.parallel_particles() {
             self.vel
                 .par_iter_mut()
                 .zip(self.omega.par_iter_mut())
-                .zip(self.load.par_iter().zip(self.scratch.par_iter_mut()))
+                .zip(self.load.par_iter_mut().zip(self.scratch.par_iter_mut()))
                 .with_min_len(PAR_MIN_LEN)
+                .enumerate()
                 .for_each(body2);
         } else {
             self.vel
                 .iter_mut()
                 .zip(self.omega.iter_mut())
-                .zip(self.load.iter().zip(self.scratch.iter_mut()))
+                .zip(self.load.iter_mut().zip(self.scratch.iter_mut()))
+                .enumerate()
                 .for_each(body2);
         }
         if p.damping {
@@ -1020,7 +1055,7 @@ fn check_k_n(k_n: f64) -> Result<(), EngineError> {
     Ok(())
 }
 
-#[inline]
+#[inline(always)]
 fn shift_of(s: [i32; 3], side_cm: f64) -> DVec3 {
     DVec3::new(s[0] as f64, s[1] as f64, s[2] as f64) * side_cm
 }
@@ -1054,12 +1089,14 @@ fn det_sum<T: Sync>(
 /// Per-step angles are tiny (|omega| dt ~ 1e-4), so sin and cos of the half angle come from
 /// their Taylor series, exact to rounding below |phi|/2 = 1e-3 (first omitted terms
 /// ~h^8/9! < 1e-29); larger angles use sin/cos.
-#[inline]
+#[inline(always)]
 fn rotation_quat(phi: DVec3) -> DQuat {
     let h2 = 0.25 * phi.length_squared();
     if h2 < 1e-6 {
-        let sin_over_h = 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0));
-        let cos_h = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0));
+        // Reciprocal constants: the terms they scale are below 1e-6 of the result.
+        let sin_over_h =
+            1.0 - h2 * (1.0 / 6.0) * (1.0 - h2 * (1.0 / 20.0) * (1.0 - h2 * (1.0 / 42.0)));
+        let cos_h = 1.0 - h2 * 0.5 * (1.0 - h2 * (1.0 / 12.0) * (1.0 - h2 * (1.0 / 30.0)));
         let v = (0.5 * sin_over_h) * phi;
         DQuat::from_xyzw(v.x, v.y, v.z, cos_h)
     } else {
@@ -1072,6 +1109,69 @@ type FirstHalfItem<'a> = (
     ((&'a mut DVec3, &'a mut DVec3), &'a mut DVec3),
     (&'a Load, &'a mut Scratch),
 );
+
+/// The zipped per-monomer items of the fused accumulation and second half kick.
+type SecondHalfItem<'a> = (
+    usize,
+    (
+        (&'a mut DVec3, &'a mut DVec3),
+        (&'a mut Load, &'a mut Scratch),
+    ),
+);
+
+/// Sum of one monomer's pair loads over its CSR entries `(pair << 1) | is_j`, in order, and
+/// the event impulses (linear, angular) of this step.
+#[inline(always)]
+fn monomer_sum<const DAMPING: bool>(
+    entries: &[u32],
+    pl: &[PairLoad],
+    pairs: &[Pair],
+) -> (Load, DVec3, DVec3) {
+    let mut acc = Load::default();
+    let mut imp = DVec3::ZERO;
+    let mut ang = DVec3::ZERO;
+    for &e in entries {
+        let k = (e >> 1) as usize;
+        let q = &pl[k];
+        let is_i = e & 1 == 0;
+        if q.event_k == 0.0 || pairs[k].contact.is_some() {
+            // Without damping every damping_i is zero: skip the sum.
+            if is_i {
+                acc.force += q.force_i;
+                if DAMPING {
+                    acc.damping += q.damping_i;
+                }
+                acc.torque += q.torque_i;
+            } else {
+                acc.force -= q.force_i;
+                if DAMPING {
+                    acc.damping -= q.damping_i;
+                }
+                acc.torque += q.torque_j;
+            }
+            if q.event_k != 0.0 {
+                // Made this step: extra impulse k (F + F_d).
+                let j = q.event_k * (q.force_i + q.damping_i);
+                if is_i {
+                    imp += j;
+                } else {
+                    imp -= j;
+                }
+            }
+        } else {
+            // Broken this step: only the impulses of the last loads.
+            let j = q.event_k * (q.force_i + q.damping_i);
+            if is_i {
+                imp += j;
+                ang += q.event_k * q.torque_i;
+            } else {
+                imp -= j;
+                ang += q.event_k * q.torque_j;
+            }
+        }
+    }
+    (acc, imp, ang)
+}
 
 /// Parameters of the per-monomer half kicks.
 struct KickDrift {
@@ -1130,9 +1230,17 @@ impl KickDrift {
         }
     }
 
-    /// v(t+dt), omega(t+dt).
+    /// v(t+dt), omega(t+dt), with the event impulses `imp` and `ang` of this step.
     #[inline]
-    fn second_half(&self, v: &mut DVec3, w: &mut DVec3, l: &Load, s: &mut Scratch) {
+    fn second_half(
+        &self,
+        v: &mut DVec3,
+        w: &mut DVec3,
+        l: &Load,
+        imp: DVec3,
+        ang: DVec3,
+        s: &mut Scratch,
+    ) {
         let h = 0.5 * self.dt_s;
         let v0 = *v;
         *v += (h * self.inv_m) * (l.force + l.damping);
@@ -1140,9 +1248,9 @@ impl KickDrift {
             s.damping_work -= 0.5 * h * l.damping.dot(v0 + *v);
         }
         *w += (h * self.inv_i) * l.torque;
-        if l.impulse != DVec3::ZERO || l.ang_impulse != DVec3::ZERO {
-            *v += self.inv_m * l.impulse;
-            *w += self.inv_i * l.ang_impulse;
+        if imp != DVec3::ZERO || ang != DVec3::ZERO {
+            *v += self.inv_m * imp;
+            *w += self.inv_i * ang;
         }
     }
 }
@@ -1157,61 +1265,35 @@ impl KickDrift {
 /// The exact crossing time follows from the (mid-step) normal velocity: the contact existed
 /// for tau = delta/u of the step at creation and for tau = dt + (delta + delta_c)/u_sep at
 /// breaking, so an extra impulse F (tau - dt/2) is added in the second half kick.
-#[inline]
-fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
+#[inline(always)]
+fn update_pair(ctx: &PairCtx, q: &mut Pair, out: &mut PairLoad) {
     let c = ctx.c;
-    let (i, j) = (q.i as usize, q.j as usize);
     let r = separation_of(ctx, q);
     let d2 = r.length_squared();
     let two_r0 = 2.0 * c.r0_cm;
-    let dt = ctx.dt_s;
-    let Some(mut st) = q.contact else {
+    let Pair {
+        i,
+        j,
+        shift,
+        contact,
+        dissipated_erg,
+    } = q;
+    let (i, j, shift) = (*i as usize, *j as usize, *shift);
+    let Some(st) = contact.as_mut() else {
         // Contact creation at delta >= 0 (physics.md §1.2).
         if d2 > two_r0 * two_r0 {
-            return PairLoad::default();
+            *out = PairLoad::default();
+        } else {
+            make_contact(ctx, q, r, d2, out);
         }
-        let d = d2.sqrt();
-        let inv_d = 1.0 / d;
-        let e = r * inv_d;
-        let st = ContactState::fresh(e);
-        q.contact = Some(st);
-        let mut load = evaluate(ctx, q, &st, e, d, inv_d, &st.spring_parts(c, e));
-        // Approach speed over the step (the drift used the mid-step velocities).
-        let u = (ctx.vel[i] - ctx.vel[j] - shift_of(q.shift, ctx.rate_cm_s)).dot(e);
-        let delta = two_r0 - d;
-        if u > 0.0 {
-            let tau = (delta / u).min(dt);
-            load.event = true;
-            q.impulse = [
-                (tau - 0.5 * dt) * (load.force_i + load.damping_i),
-                DVec3::ZERO,
-                DVec3::ZERO,
-            ];
-        }
-        return load;
+        return;
     };
     let d = d2.sqrt();
     let inv_d = 1.0 / d;
     let e = r * inv_d;
-    let delta = two_r0 - d;
-    if delta < -c.delta_c_cm {
-        // Breaking: the remaining stored energy is dissipated (physics.md §1.6).
-        let springs = st.spring_energies(c, e).total_erg();
-        q.dissipated_erg[D_BREAK] += pair::normal_energy_erg(c, crate::jkr::X_BREAK) + springs;
-        q.contact = None;
-        let mut load = PairLoad::default();
-        let u_sep = (ctx.vel[j] + shift_of(q.shift, ctx.rate_cm_s) - ctx.vel[i]).dot(e);
-        if u_sep > 0.0 {
-            let tau = (dt + (delta + c.delta_c_cm) / u_sep).clamp(0.0, dt);
-            let k = tau - 0.5 * dt;
-            load.event = true;
-            q.impulse = [
-                k * (old.force_i + old.damping_i),
-                k * old.torque_i,
-                k * old.torque_j,
-            ];
-        }
-        return load;
+    if two_r0 - d < -c.delta_c_cm {
+        break_contact(ctx, q, e, d, out);
+        return;
     }
     // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
     st.n_i = rotate_pointer(ctx.scratch[i].rot, st.n_i);
@@ -1220,16 +1302,66 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, old: &PairLoad) -> PairLoad {
     st.twist_rad += ctx.dt_s * (ctx.omega[i] - ctx.omega[j]).dot(e);
     let (parts, diss) = st.correct(c, e);
     if let Some(diss) = diss {
-        q.dissipated_erg[D_ROLL] += diss.rolling_erg;
-        q.dissipated_erg[D_SLIDE] += diss.sliding_erg;
-        q.dissipated_erg[D_TWIST] += diss.twisting_erg;
+        dissipated_erg[D_ROLL] += diss.rolling_erg;
+        dissipated_erg[D_SLIDE] += diss.sliding_erg;
+        dissipated_erg[D_TWIST] += diss.twisting_erg;
     }
+    *out = evaluate(ctx, i, j, shift, st, e, d, inv_d, &parts);
+}
+
+/// Creation of the contact of pair `q` at separation `r` (|r|^2 = d2 <= (2 r0)^2), with the
+/// creation-time correction (see `update_pair`).
+#[cold]
+#[inline(never)]
+fn make_contact(ctx: &PairCtx, q: &mut Pair, r: DVec3, d2: f64, out: &mut PairLoad) {
+    let c = ctx.c;
+    let (i, j) = (q.i as usize, q.j as usize);
+    let d = d2.sqrt();
+    let inv_d = 1.0 / d;
+    let e = r * inv_d;
+    let st = ContactState::fresh(e);
     q.contact = Some(st);
-    evaluate(ctx, q, &st, e, d, inv_d, &parts)
+    let mut load = evaluate(ctx, i, j, q.shift, &st, e, d, inv_d, &st.spring_parts(c, e));
+    // Approach speed over the step (the drift used the mid-step velocities).
+    let u = (ctx.vel[i] - ctx.vel[j] - shift_of(q.shift, ctx.rate_cm_s)).dot(e);
+    let delta = 2.0 * c.r0_cm - d;
+    if u > 0.0 {
+        let dt = ctx.dt_s;
+        let tau = (delta / u).min(dt);
+        load.event_k = tau - 0.5 * dt;
+    }
+    *out = load;
+}
+
+/// Breaking of the contact of pair `q` (distance `d` along `e`), with the break-time
+/// correction from the last loads `*out` (see `update_pair`).
+#[cold]
+#[inline(never)]
+fn break_contact(ctx: &PairCtx, q: &mut Pair, e: DVec3, d: f64, out: &mut PairLoad) {
+    let c = ctx.c;
+    let (i, j) = (q.i as usize, q.j as usize);
+    let Some(st) = q.contact else { return };
+    // Breaking: the remaining stored energy is dissipated (physics.md §1.6).
+    let springs = st.spring_energies(c, e).total_erg();
+    q.dissipated_erg[D_BREAK] += pair::normal_energy_erg(c, crate::jkr::X_BREAK) + springs;
+    q.contact = None;
+    let delta = 2.0 * c.r0_cm - d;
+    let dt = ctx.dt_s;
+    let u_sep = (ctx.vel[j] + shift_of(q.shift, ctx.rate_cm_s) - ctx.vel[i]).dot(e);
+    if u_sep > 0.0 {
+        let tau = (dt + (delta + c.delta_c_cm) / u_sep).clamp(0.0, dt);
+        let k = tau - 0.5 * dt;
+        if k != 0.0 {
+            // Carries the last loads for the impulses only (no force any more).
+            out.event_k = k;
+            return;
+        }
+    }
+    *out = PairLoad::default();
 }
 
 /// x_j + shift L - x_i (no shift arithmetic for the common unshifted pair).
-#[inline]
+#[inline(always)]
 fn separation_of(ctx: &PairCtx, q: &Pair) -> DVec3 {
     let (i, j) = (q.i as usize, q.j as usize);
     if q.shift == [0; 3] {
@@ -1242,7 +1374,7 @@ fn separation_of(ctx: &PairCtx, q: &Pair) -> DVec3 {
 /// A unit pointer rotated by the unit quaternion `q` (v + 2w (b x v) + 2 b x (b x v)) and
 /// renormalised: to first order, n (3 - |n|^2)/2, when |n|^2 is within 1e-8 of 1 (then the
 /// error drops from O(eps) to O(eps^2), as exact as a square root), else exactly.
-#[inline]
+#[inline(always)]
 fn rotate_pointer(q: DQuat, v: DVec3) -> DVec3 {
     let b = DVec3::new(q.x, q.y, q.z);
     let t = 2.0 * b.cross(v);
@@ -1257,10 +1389,13 @@ fn rotate_pointer(q: DQuat, v: DVec3) -> DVec3 {
 
 /// Loads of a contact (pure function of the state), from its distance `d`, `inv_d = 1/d`,
 /// the unit vector `e` and the spring parts of its state.
-#[inline]
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn evaluate(
     ctx: &PairCtx,
-    q: &Pair,
+    i: usize,
+    j: usize,
+    shift: [i32; 3],
     st: &ContactState,
     e: DVec3,
     d: f64,
@@ -1275,28 +1410,17 @@ fn evaluate(
     let damping_i = if ctx.damping_g_s > 0.0 {
         // F_i = -k_n (m0/t_c) [(v_i - v_j').e] e with the image velocity v_j' = v_j + n dL/dt
         // (physics.md §2, §3.1).
-        let (i, j) = (q.i as usize, q.j as usize);
-        let v_rel = ctx.vel[j] + shift_of(q.shift, ctx.rate_cm_s) - ctx.vel[i];
+        let v_rel = ctx.vel[j] + shift_of(shift, ctx.rate_cm_s) - ctx.vel[i];
         (ctx.damping_g_s * v_rel.dot(e)) * e
     } else {
         DVec3::ZERO
-    };
-    let boundary = if q.shift == [0; 3] {
-        0.0
-    } else {
-        force_i.dot(DVec3::new(
-            q.shift[0] as f64,
-            q.shift[1] as f64,
-            q.shift[2] as f64,
-        ))
     };
     PairLoad {
         force_i,
         damping_i,
         torque_i: t.torque_i_dyn_cm,
         torque_j: t.torque_j_dyn_cm,
-        boundary,
-        ..PairLoad::default()
+        event_k: 0.0,
     }
 }
 
