@@ -45,7 +45,10 @@ pub fn emit(
         .unwrap_or(grid.points.len())
         .clamp(1, grid.points.len().max(1));
     let n_mat = cfg.materials.len().max(1);
-    let cfg_path = dir.join("sweep.toml");
+    // Absolute, so the jobs find the frozen config whatever directory Slurm starts them in.
+    let cfg_path = std::path::absolute(dir)
+        .unwrap_or_else(|_| dir.to_path_buf())
+        .join("sweep.toml");
     let out = opts.out.display().to_string();
     let cfg_file = cfg_path.display().to_string();
     let cpus = opts.cpus_per_task;
