@@ -31,6 +31,10 @@ use crate::{EnergyLedger, Material, MaterialConstants};
 const PAR_MIN_ITEMS: usize = 2048;
 /// Minimum items per rayon task.
 const PAR_MIN_LEN: usize = 512;
+/// Monomers per task of the per-monomer passes.
+const MONOMER_CHUNK: usize = 512;
+/// Pairs per task of the pair pass.
+const PAIR_CHUNK: usize = 256;
 /// Fixed chunk of the deterministic sums.
 const SUM_CHUNK: usize = 2048;
 /// Skin of the pair list in units of r0 (at least 4 delta_c, see `Engine::new`).
@@ -672,28 +676,38 @@ impl Engine {
             rate_cm_s: self.rate_cm_s,
         };
         // First half kick, drift, rotation of this step, wraps; the largest squared
-        // displacement since the last rebuild (max is exact in any order).
-        let body = |(((x, v), w), (l, s)): FirstHalfItem| {
-            p.first_half(x, v, w, l, s);
-            s.disp.length_squared()
+        // displacement since the last rebuild (max is exact in any order). Fixed chunks with
+        // a plain loop inside (less iterator overhead per monomer than a zipped par_iter).
+        let body = |((x, v), (w, (l, s))): FirstHalfChunk| {
+            let mut m = 0.0f64;
+            for ((x, v), (w, (l, s))) in x
+                .iter_mut()
+                .zip(v.iter_mut())
+                .zip(w.iter_mut().zip(l.iter().zip(s.iter_mut())))
+            {
+                p.first_half(x, v, w, l, s);
+                m = m.max(s.disp.length_squared());
+            }
+            m
         };
         let max_disp2 = if self.parallel_particles() {
             self.pos
-                .par_iter_mut()
-                .zip(self.vel.par_iter_mut())
-                .zip(self.omega.par_iter_mut())
-                .zip(self.load.par_iter().zip(self.scratch.par_iter_mut()))
-                .with_min_len(PAR_MIN_LEN)
+                .par_chunks_mut(MONOMER_CHUNK)
+                .zip(self.vel.par_chunks_mut(MONOMER_CHUNK))
+                .zip(
+                    self.omega.par_chunks_mut(MONOMER_CHUNK).zip(
+                        self.load
+                            .par_chunks(MONOMER_CHUNK)
+                            .zip(self.scratch.par_chunks_mut(MONOMER_CHUNK)),
+                    ),
+                )
                 .map(body)
                 .reduce(|| 0.0, f64::max)
         } else {
-            self.pos
-                .iter_mut()
-                .zip(self.vel.iter_mut())
-                .zip(self.omega.iter_mut())
-                .zip(self.load.iter().zip(self.scratch.iter_mut()))
-                .map(body)
-                .fold(0.0, f64::max)
+            body((
+                (&mut self.pos[..], &mut self.vel[..]),
+                (&mut self.omega[..], (&self.load[..], &mut self.scratch[..])),
+            ))
         };
         self.side_cm = side_new;
         let any_wrap = self.periodic && self.scratch.iter().any(|s| s.wrap != [0; 3]);
@@ -726,46 +740,60 @@ impl Engine {
             dt_s: dt,
             damping_g_s: self.damping_g_s,
         };
+        let pass = |(qs, outs): (&mut [Pair], &mut [PairLoad])| {
+            for (q, out) in qs.iter_mut().zip(outs.iter_mut()) {
+                update_pair(&ctx, q, out);
+            }
+        };
         if self.pairs.len() >= PAR_MIN_ITEMS {
             self.pairs
-                .par_iter_mut()
-                .zip(self.pair_load.par_iter_mut())
-                .with_min_len(PAR_MIN_LEN / 2)
-                .for_each(|(q, out)| update_pair(&ctx, q, out));
+                .par_chunks_mut(PAIR_CHUNK)
+                .zip(self.pair_load.par_chunks_mut(PAIR_CHUNK))
+                .for_each(pass);
         } else {
-            self.pairs
-                .iter_mut()
-                .zip(self.pair_load.iter_mut())
-                .for_each(|(q, out)| update_pair(&ctx, q, out));
+            pass((&mut self.pairs[..], &mut self.pair_load[..]));
         }
         // Per-monomer sums of the pair loads in CSR order, fused with the second half kick.
         let (csr_start, csr, pl, pairs) =
             (&self.csr_start, &self.csr, &self.pair_load, &self.pairs);
-        let body2 = |(k, ((v, w), (l, s))): SecondHalfItem| {
-            let range = csr_start[k] as usize..csr_start[k + 1] as usize;
-            let (sum, imp, ang) = if p.damping {
-                monomer_sum::<true>(&csr[range], pl, pairs)
-            } else {
-                monomer_sum::<false>(&csr[range], pl, pairs)
-            };
-            *l = sum;
-            p.second_half(v, w, l, imp, ang, s);
+        let body2 = |(c, ((v, w), (l, s))): SecondHalfChunk| {
+            let k0 = c * MONOMER_CHUNK;
+            for (k, ((v, w), (l, s))) in v
+                .iter_mut()
+                .zip(w.iter_mut())
+                .zip(l.iter_mut().zip(s.iter_mut()))
+                .enumerate()
+            {
+                let k = k0 + k;
+                let range = csr_start[k] as usize..csr_start[k + 1] as usize;
+                let (sum, imp, ang) = if p.damping {
+                    monomer_sum::<true>(&csr[range], pl, pairs)
+                } else {
+                    monomer_sum::<false>(&csr[range], pl, pairs)
+                };
+                *l = sum;
+                p.second_half(v, w, l, imp, ang, s);
+            }
         };
         if self.parallel_particles() {
             self.vel
-                .par_iter_mut()
-                .zip(self.omega.par_iter_mut())
-                .zip(self.load.par_iter_mut().zip(self.scratch.par_iter_mut()))
-                .with_min_len(PAR_MIN_LEN)
+                .par_chunks_mut(MONOMER_CHUNK)
+                .zip(self.omega.par_chunks_mut(MONOMER_CHUNK))
+                .zip(
+                    self.load
+                        .par_chunks_mut(MONOMER_CHUNK)
+                        .zip(self.scratch.par_chunks_mut(MONOMER_CHUNK)),
+                )
                 .enumerate()
                 .for_each(body2);
         } else {
-            self.vel
-                .iter_mut()
-                .zip(self.omega.iter_mut())
-                .zip(self.load.iter_mut().zip(self.scratch.iter_mut()))
-                .enumerate()
-                .for_each(body2);
+            body2((
+                0,
+                (
+                    (&mut self.vel[..], &mut self.omega[..]),
+                    (&mut self.load[..], &mut self.scratch[..]),
+                ),
+            ));
         }
         if p.damping {
             let par = self.parallel_particles();
@@ -1104,18 +1132,19 @@ fn rotation_quat(phi: DVec3) -> DQuat {
     }
 }
 
-/// The zipped per-monomer items of the first half kick.
-type FirstHalfItem<'a> = (
-    ((&'a mut DVec3, &'a mut DVec3), &'a mut DVec3),
-    (&'a Load, &'a mut Scratch),
+/// The zipped per-monomer chunks of the first half kick.
+type FirstHalfChunk<'a> = (
+    (&'a mut [DVec3], &'a mut [DVec3]),
+    (&'a mut [DVec3], (&'a [Load], &'a mut [Scratch])),
 );
 
-/// The zipped per-monomer items of the fused accumulation and second half kick.
-type SecondHalfItem<'a> = (
+/// The zipped per-monomer chunks (with their chunk index) of the fused accumulation and
+/// second half kick.
+type SecondHalfChunk<'a> = (
     usize,
     (
-        (&'a mut DVec3, &'a mut DVec3),
-        (&'a mut Load, &'a mut Scratch),
+        (&'a mut [DVec3], &'a mut [DVec3]),
+        (&'a mut [Load], &'a mut [Scratch]),
     ),
 );
 
