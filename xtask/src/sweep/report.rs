@@ -775,6 +775,35 @@ fn index_md(x: IndexInputs<'_>) -> String {
         }
     }
 
+    let mut versions: Vec<&str> = x
+        .points
+        .iter()
+        .map(|p| match p.code_version.as_str() {
+            "" => "unknown (not recorded)",
+            v => v,
+        })
+        .collect();
+    versions.sort_unstable();
+    versions.dedup();
+    let _ = writeln!(s, "## Provenance\n");
+    match versions.as_slice() {
+        [one] => {
+            let _ = writeln!(s, "Every point was computed by `{one}`.\n");
+        }
+        many => {
+            let _ = writeln!(
+                s,
+                "**The points come from {} code versions** (a sweep resumed or merged across \
+                 code changes): {}. Rerun into a fresh folder for a single-version result.\n",
+                many.len(),
+                many.iter()
+                    .map(|v| format!("`{v}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    }
+
     let _ = writeln!(s, "## Cost\n");
     let work_wall: f64 = x.points.iter().map(|p| p.wall_s).sum::<f64>()
         + x.pebbles.iter().map(|p| p.info.wall_s).sum::<f64>();

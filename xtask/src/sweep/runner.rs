@@ -117,6 +117,10 @@ pub struct PointResult {
     pub wall_s: f64,
     /// Monomer-steps integrated (monomers x steps).
     pub monomer_steps: f64,
+    /// The code that computed the point: a resumed or merged sweep may mix versions, and the
+    /// report says so.
+    #[serde(default)]
+    pub code_version: String,
 }
 
 /// What `info.json` of a prepared unit holds.
@@ -785,6 +789,7 @@ impl<'a> Runner<'a> {
             monomer_steps: out.measure.monomers as f64 * out.measure.steps as f64,
             measure: out.measure,
             wall_s: out.wall_s,
+            code_version: out.code_version,
         };
         store::write_json(&staging.tmp.join("result.json"), &res).map_err(|e| e.to_string())?;
         staging.commit().map_err(|e| e.to_string())?;
@@ -936,6 +941,7 @@ mod tests {
                     },
                 ],
                 wall_s: 0.01,
+                code_version: "fake".into(),
             })
         }
         fn fit(

@@ -109,6 +109,8 @@ pub struct CollisionOutput {
     pub connections: Vec<ConnectionSample>,
     /// Wall time (s).
     pub wall_s: f64,
+    /// The code that computed it (collision-sim's version string, with its git commit).
+    pub code_version: String,
 }
 
 /// Which constant a fit determines (paper Appendices A and C).
@@ -494,6 +496,7 @@ impl Stages for CrateStages {
                 })
                 .collect(),
             wall_s: r.wall_s,
+            code_version: r.code_version.clone(),
         })
     }
 
