@@ -65,6 +65,10 @@ pub struct CompressParams {
     pub sample_every_steps: u64,
     /// Relaxation at fixed box after the target is reached (`None`: skip it).
     pub relax: Option<RelaxParams>,
+    /// Cap on the speed at which the images close in across a face, C_v L / t_c (cm/s):
+    /// the effective rate is min(C_v, cap t_c / L), a smooth slow-down while the box is large
+    /// (large N, low phi). `None`: constant C_v. Not calibrated yet (docs/validation.md).
+    pub max_face_speed_cm_s: Option<f64>,
     /// Stop the compression after this many steps (rounded up to a segment boundary), to
     /// checkpoint a long run; compressing the result again with the same parameters
     /// continues it exactly.
@@ -83,6 +87,7 @@ impl CompressParams {
             pressure_window_ln_phi: 0.01,
             sample_every_steps: 10,
             relax: Some(RelaxParams::default()),
+            max_face_speed_cm_s: None,
             max_steps: None,
         }
     }
@@ -127,6 +132,15 @@ impl CompressParams {
                 w,
                 "finite and > 0",
             ));
+        }
+        if let Some(v) = self.max_face_speed_cm_s {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(AggregateError::bad_parameter(
+                    "max_face_speed_cm_s",
+                    v,
+                    "finite and > 0",
+                ));
+            }
         }
         if self.sample_every_steps == 0 {
             return Err(AggregateError::bad_parameter(
@@ -298,11 +312,15 @@ pub fn compress_with_progress(
         let mut engine = engine_for(&state, params.k_n, params.dt_over_tc)?;
         for _ in 0..SEGMENT_STEPS {
             let side = engine.box_side_cm().unwrap_or_default();
-            let next = side * (1.0 - shrink);
+            let cv = match params.max_face_speed_cm_s {
+                Some(v) => params.strain_rate.min(v * c.t_c_s / side),
+                None => params.strain_rate,
+            };
+            let next = side * (1.0 - cv * params.dt_over_tc);
             let rate = if next <= side_t {
                 (side_t - side) / dt
             } else {
-                -params.strain_rate * side / c.t_c_s
+                -cv * side / c.t_c_s
             };
             engine.set_box_side(side, rate).map_err(engine_error)?;
             engine.step();
@@ -366,6 +384,10 @@ pub fn compress_with_progress(
     let mut p = BTreeMap::new();
     p.insert("target_filling_factor".into(), json!(phi_t));
     p.insert("strain_rate".into(), json!(params.strain_rate));
+    p.insert(
+        "max_face_speed_cm_s".into(),
+        json!(params.max_face_speed_cm_s),
+    );
     p.insert("k_n".into(), json!(params.k_n));
     p.insert("dt_over_tc".into(), json!(params.dt_over_tc));
     p.insert(

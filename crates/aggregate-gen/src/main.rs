@@ -110,6 +110,9 @@ struct CompressArgs {
     /// with the same options continues the run bit-identically.
     #[arg(long)]
     max_steps: Option<u64>,
+    /// Cap on the image closing speed C_v L / t_c (cm/s): slows the start of large boxes.
+    #[arg(long)]
+    max_face_speed_cm_s: Option<f64>,
     /// Skip the final relaxation at fixed box.
     #[arg(long)]
     no_relax: bool,
@@ -324,6 +327,7 @@ fn compress_cmd(args: CompressArgs, progress: &mut CliProgress) -> Result<(), Ag
     params.k_n = args.k_n;
     params.dt_over_tc = args.dt_over_tc;
     params.max_steps = args.max_steps;
+    params.max_face_speed_cm_s = args.max_face_speed_cm_s;
     params.relax = (!args.no_relax).then(|| RelaxParams {
         kinetic_tolerance: args.relax_tolerance,
         dt_over_tc: args.dt_over_tc,

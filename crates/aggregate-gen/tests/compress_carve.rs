@@ -85,6 +85,25 @@ fn continued_run_is_bit_identical() {
 }
 
 #[test]
+fn face_speed_cap_slows_the_large_box_only() {
+    let agg = bcca(64, 4, &Material::ice()).unwrap();
+    let mut p = fast(0.1);
+    p.relax = None;
+    let (_, free) = compress(&agg, &p).unwrap();
+    // A cap below C_v L0 / t_c at the start but above it near the end.
+    let t_c = Material::ice().constants().unwrap().t_c_s;
+    let l0 = 2.0 * agg.info().characteristic_radius_cm;
+    p.max_face_speed_cm_s = Some(0.5 * 1e-3 * l0 / t_c);
+    let (capped, curve) = compress(&agg, &p).unwrap();
+    assert!(curve.reached_target);
+    assert!((capped.info().filling_factor / 0.1 - 1.0).abs() < 1e-9);
+    assert!(curve.compression_steps > free.compression_steps);
+    assert!(curve.compression_steps < 2 * free.compression_steps);
+    p.max_face_speed_cm_s = Some(-1.0);
+    assert!(compress(&agg, &p).is_err());
+}
+
+#[test]
 fn target_below_current_filling_factor_is_rejected() {
     let agg = bcca(64, 3, &Material::ice()).unwrap();
     let mut p = fast(0.1);
