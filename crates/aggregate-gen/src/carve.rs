@@ -14,7 +14,8 @@ use crate::error::{AggregateError, Result};
 use crate::format::{Aggregate, ContactRecord};
 use crate::progress::{NoProgress, Progress};
 use crate::sim::{
-    relax_in_place, remove_rigid_rotation, to_centre_of_mass_frame, RelaxParams, RelaxReport,
+    record_relaxation, relax_in_place, remove_rigid_rotation, to_centre_of_mass_frame, RelaxParams,
+    RelaxReport,
 };
 
 /// Parameters of [`carve`].
@@ -99,20 +100,11 @@ pub fn carve_with_progress(
     p.insert("cell_monomers".into(), json!(report.cell_monomers));
     p.insert("carved_monomers".into(), json!(carved));
     p.insert("kept_monomers".into(), json!(report.kept_monomers));
-    match (&params.relax, &relax_report) {
-        (Some(rp), Some(rr)) => {
-            rp.provenance("relax_", &mut p);
-            p.insert("relax_steps".into(), json!(rr.steps));
-            p.insert("relax_converged".into(), json!(rr.converged));
-            p.insert(
-                "relax_final_kinetic_per_monomer_e_roll".into(),
-                json!(rr.kinetic_per_monomer_e_roll),
-            );
-        }
-        _ => {
-            p.insert("relax".into(), json!(null));
-        }
-    }
+    record_relaxation(
+        &mut p,
+        "relax_",
+        params.relax.as_ref().zip(relax_report.as_ref()),
+    );
     out.push_provenance("carve", p);
     out.validate()?;
     Ok((out, report))

@@ -19,8 +19,8 @@ use crate::format::Aggregate;
 use crate::neighbors::close_pairs;
 use crate::progress::{NoProgress, Progress};
 use crate::sim::{
-    check_dt, engine_error, engine_for, relax_in_place, remove_drift, store_state, RelaxParams,
-    RelaxReport, PREPARATION_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
+    check_dt, engine_error, engine_for, record_relaxation, relax_in_place, remove_drift,
+    store_state, RelaxParams, RelaxReport, PREPARATION_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
 };
 
 /// Densest filling factor of the T23 formula (paper Eq. 5), sqrt(2) pi / 6 (fcc packing).
@@ -410,20 +410,11 @@ pub fn compress_with_progress(
         "method".into(),
         json!("moving images (physics.md 3.1 option A)"),
     );
-    match (&params.relax, &relax_report) {
-        (Some(rp), Some(rr)) => {
-            rp.provenance("relax_", &mut p);
-            p.insert("relax_steps".into(), json!(rr.steps));
-            p.insert("relax_converged".into(), json!(rr.converged));
-            p.insert(
-                "relax_final_kinetic_per_monomer_e_roll".into(),
-                json!(rr.kinetic_per_monomer_e_roll),
-            );
-        }
-        _ => {
-            p.insert("relax".into(), json!(null));
-        }
-    }
+    record_relaxation(
+        &mut p,
+        "relax_",
+        params.relax.as_ref().zip(relax_report.as_ref()),
+    );
     state.push_provenance("compress", p);
     state.validate()?;
     Ok((

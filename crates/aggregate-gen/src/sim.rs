@@ -273,15 +273,32 @@ pub fn relax_with_progress(
     let mut out = agg.clone();
     let report = relax_in_place(&mut out, params, progress)?;
     let mut p = BTreeMap::new();
-    params.provenance("", &mut p);
-    p.insert("steps".into(), json!(report.steps));
-    p.insert("converged".into(), json!(report.converged));
-    p.insert(
-        "final_kinetic_per_monomer_e_roll".into(),
-        json!(report.kinetic_per_monomer_e_roll),
-    );
+    record_relaxation(&mut p, "", Some((params, &report)));
     out.push_provenance("relax", p);
     Ok((out, report))
+}
+
+/// Records a relaxation (its parameters and outcome) in a provenance map, keys prefixed by
+/// `prefix`; a step that skipped its relaxation records `"relax": null`.
+pub(crate) fn record_relaxation(
+    p: &mut BTreeMap<String, serde_json::Value>,
+    prefix: &str,
+    relax: Option<(&RelaxParams, &RelaxReport)>,
+) {
+    match relax {
+        Some((params, report)) => {
+            params.provenance(prefix, p);
+            p.insert(format!("{prefix}steps"), json!(report.steps));
+            p.insert(format!("{prefix}converged"), json!(report.converged));
+            p.insert(
+                format!("{prefix}final_kinetic_per_monomer_e_roll"),
+                json!(report.kinetic_per_monomer_e_roll),
+            );
+        }
+        None => {
+            p.insert("relax".into(), json!(null));
+        }
+    }
 }
 
 /// The relaxation loop on `agg`'s state (no provenance), in segments.
