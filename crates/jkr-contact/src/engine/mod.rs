@@ -75,10 +75,9 @@ impl Pair {
 /// impulses k torque_i and k torque_j, applied in the second half kick of that step.
 #[derive(Debug, Clone, Copy, Default)]
 struct PairLoad {
-    /// Conservative force on i (JKR normal + sliding); j gets its negative.
+    /// Conservative force on i (JKR normal + sliding); j gets its negative. (The damping
+    /// force on i is in the parallel `Engine::pair_damping`, untouched when k_n = 0.)
     force_i: DVec3,
-    /// Damping force on i; j gets its negative.
-    damping_i: DVec3,
     torque_i: DVec3,
     torque_j: DVec3,
     /// tau - dt/2 of this step's make/break event, 0 without one.
@@ -157,6 +156,9 @@ pub struct Engine {
     pair_keys: Vec<PairKey>,
     pair_load: Vec<PairLoad>,
     pair_load_spare: Vec<PairLoad>,
+    /// Damping force on i of each pair (j gets its negative), aligned with `pair_load`.
+    pair_damping: Vec<DVec3>,
+    pair_damping_spare: Vec<DVec3>,
     perm: Vec<u32>,
     csr_start: Vec<u32>,
     csr: Vec<u32>,
@@ -254,6 +256,8 @@ impl Engine {
             pair_keys: Vec::new(),
             pair_load: Vec::new(),
             pair_load_spare: Vec::new(),
+            pair_damping: Vec::new(),
+            pair_damping_spare: Vec::new(),
             perm: Vec::new(),
             csr_start: Vec::new(),
             csr: Vec::new(),
@@ -432,16 +436,21 @@ impl Engine {
             dt_s: self.config.dt_s,
             damping_g_s: self.damping_g_s,
         };
-        for (p, out) in self.pairs.iter().zip(self.pair_load.iter_mut()) {
+        for ((p, out), damp) in self
+            .pairs
+            .iter()
+            .zip(self.pair_load.iter_mut())
+            .zip(self.pair_damping.iter_mut())
+        {
             // The same arithmetic as the pair pass (bit-identical restarts).
-            *out = match p.contact {
+            (*out, *damp) = match p.contact {
                 Some(st) => {
                     let r = separation_of(&ctx, p);
                     let d = r.length_squared().sqrt();
                     let inv_d = 1.0 / d;
                     let e = r * inv_d;
                     let (i, j) = (p.i as usize, p.j as usize);
-                    evaluate(
+                    let load = evaluate(
                         &ctx,
                         i,
                         j,
@@ -451,9 +460,10 @@ impl Engine {
                         d,
                         inv_d,
                         &st.spring_parts(ctx.c, e),
-                    )
+                    );
+                    (load, damping_force(&ctx, i, j, p.shift, e))
                 }
-                None => PairLoad::default(),
+                None => (PairLoad::default(), DVec3::ZERO),
             };
         }
         self.accumulate_loads();
@@ -478,18 +488,23 @@ impl Engine {
             self.perm.sort_unstable_by_key(|&k| pairs[k as usize].key());
             self.pairs_spare.clear();
             self.pair_load_spare.clear();
+            self.pair_damping_spare.clear();
             for &k in &self.perm {
                 self.pairs_spare.push(self.pairs[k as usize]);
                 self.pair_load_spare.push(self.pair_load[k as usize]);
+                self.pair_damping_spare.push(self.pair_damping[k as usize]);
             }
             std::mem::swap(&mut self.pairs, &mut self.pairs_spare);
             std::mem::swap(&mut self.pair_load, &mut self.pair_load_spare);
+            std::mem::swap(&mut self.pair_damping, &mut self.pair_damping_spare);
         }
         self.pairs_spare.clear();
         self.pair_load_spare.clear();
         // Exact capacity for the usual case (every old pair still a candidate).
         self.pairs_spare.reserve_exact(self.pair_keys.len());
         self.pair_load_spare.reserve_exact(self.pair_keys.len());
+        self.pair_damping_spare.clear();
+        self.pair_damping_spare.reserve_exact(self.pair_keys.len());
         let (mut a, mut b) = (0usize, 0usize);
         let (old, new) = (&self.pairs, &self.pair_keys);
         while a < old.len() || b < new.len() {
@@ -503,6 +518,7 @@ impl Engine {
                 std::cmp::Ordering::Equal => {
                     self.pairs_spare.push(old[a]);
                     self.pair_load_spare.push(self.pair_load[a]);
+                    self.pair_damping_spare.push(self.pair_damping[a]);
                     a += 1;
                     b += 1;
                 }
@@ -513,6 +529,7 @@ impl Engine {
                     if o.contact.is_some() {
                         self.pairs_spare.push(o);
                         self.pair_load_spare.push(self.pair_load[a]);
+                        self.pair_damping_spare.push(self.pair_damping[a]);
                     } else {
                         for (f, d) in self.folded_erg.iter_mut().zip(o.dissipated_erg) {
                             *f += d;
@@ -530,12 +547,14 @@ impl Engine {
                         dissipated_erg: [0.0; 4],
                     });
                     self.pair_load_spare.push(PairLoad::default());
+                    self.pair_damping_spare.push(DVec3::ZERO);
                     b += 1;
                 }
             }
         }
         std::mem::swap(&mut self.pairs, &mut self.pairs_spare);
         std::mem::swap(&mut self.pair_load, &mut self.pair_load_spare);
+        std::mem::swap(&mut self.pair_damping, &mut self.pair_damping_spare);
         // CSR particle -> pairs, entries (pair << 1) | is_j, in pair order.
         let n = self.pos.len();
         self.csr_start.clear();
@@ -574,6 +593,7 @@ impl Engine {
         // half the memory between rebuilds.
         self.pairs_spare = Vec::new();
         self.pair_load_spare = Vec::new();
+        self.pair_damping_spare = Vec::new();
         self.pair_keys = Vec::new();
         self.perm = Vec::new();
         self.search = NeighborSearch::default();
@@ -591,13 +611,19 @@ impl Engine {
     /// Sums the pair loads per monomer in CSR order (fixed, thread-independent), without the
     /// event impulses (the initial loads).
     fn accumulate_loads(&mut self) {
-        let (csr_start, csr, pl, pairs) =
-            (&self.csr_start, &self.csr, &self.pair_load, &self.pairs);
+        let (csr_start, csr, pl, pd, pairs) = (
+            &self.csr_start,
+            &self.csr,
+            &self.pair_load,
+            &self.pair_damping,
+            &self.pairs,
+        );
         let body = |k: usize, l: &mut Load| {
             // Always with the damping sum (initial loads, rare).
             *l = monomer_sum::<true>(
                 &csr[csr_start[k] as usize..csr_start[k + 1] as usize],
                 pl,
+                pd,
                 pairs,
             )
             .0;
@@ -740,22 +766,31 @@ impl Engine {
             dt_s: dt,
             damping_g_s: self.damping_g_s,
         };
-        let pass = |(qs, outs): (&mut [Pair], &mut [PairLoad])| {
-            for (q, out) in qs.iter_mut().zip(outs.iter_mut()) {
-                update_pair(&ctx, q, out);
+        let pass = |((qs, outs), damps): ((&mut [Pair], &mut [PairLoad]), &mut [DVec3])| {
+            for ((q, out), damp) in qs.iter_mut().zip(outs.iter_mut()).zip(damps.iter_mut()) {
+                update_pair(&ctx, q, out, damp);
             }
         };
         if self.pairs.len() >= PAR_MIN_ITEMS {
             self.pairs
                 .par_chunks_mut(PAIR_CHUNK)
                 .zip(self.pair_load.par_chunks_mut(PAIR_CHUNK))
+                .zip(self.pair_damping.par_chunks_mut(PAIR_CHUNK))
                 .for_each(pass);
         } else {
-            pass((&mut self.pairs[..], &mut self.pair_load[..]));
+            pass((
+                (&mut self.pairs[..], &mut self.pair_load[..]),
+                &mut self.pair_damping[..],
+            ));
         }
         // Per-monomer sums of the pair loads in CSR order, fused with the second half kick.
-        let (csr_start, csr, pl, pairs) =
-            (&self.csr_start, &self.csr, &self.pair_load, &self.pairs);
+        let (csr_start, csr, pl, pd, pairs) = (
+            &self.csr_start,
+            &self.csr,
+            &self.pair_load,
+            &self.pair_damping,
+            &self.pairs,
+        );
         let body2 = |(c, ((v, w), (l, s))): SecondHalfChunk| {
             let k0 = c * MONOMER_CHUNK;
             for (k, ((v, w), (l, s))) in v
@@ -767,9 +802,9 @@ impl Engine {
                 let k = k0 + k;
                 let range = csr_start[k] as usize..csr_start[k + 1] as usize;
                 let (sum, imp, ang) = if p.damping {
-                    monomer_sum::<true>(&csr[range], pl, pairs)
+                    monomer_sum::<true>(&csr[range], pl, pd, pairs)
                 } else {
-                    monomer_sum::<false>(&csr[range], pl, pairs)
+                    monomer_sum::<false>(&csr[range], pl, pd, pairs)
                 };
                 *l = sum;
                 p.second_half(v, w, l, imp, ang, s);
@@ -936,6 +971,8 @@ impl Engine {
             + b(&self.pair_keys)
             + b(&self.pair_load)
             + b(&self.pair_load_spare)
+            + b(&self.pair_damping)
+            + b(&self.pair_damping_spare)
             + b(&self.perm)
             + b(&self.csr_start)
             + b(&self.csr)
@@ -1015,6 +1052,10 @@ impl Engine {
         check_k_n(k_n)?;
         self.config.k_n = k_n;
         self.damping_g_s = pair::damping_coefficient_g_s(&self.c, k_n);
+        if self.damping_g_s == 0.0 {
+            // Without damping the pair pass leaves the damping forces alone: clear them.
+            self.pair_damping.fill(DVec3::ZERO);
+        }
         Ok(())
     }
 
@@ -1066,10 +1107,15 @@ impl Engine {
             kin += self.c.m0_g * v.length_squared();
         }
         let mut vir = 0.0;
-        for (p, q) in self.pairs.iter().zip(&self.pair_load) {
+        for ((p, q), fd) in self
+            .pairs
+            .iter()
+            .zip(&self.pair_load)
+            .zip(&self.pair_damping)
+        {
             if p.contact.is_some() {
                 let r_ij = -self.separation(p.i as usize, p.j as usize, p.shift);
-                vir += r_ij.dot(q.force_i + q.damping_i);
+                vir += r_ij.dot(q.force_i + *fd);
             }
         }
         Some((kin + vir) / (3.0 * self.side_cm.powi(3)))
@@ -1154,6 +1200,7 @@ type SecondHalfChunk<'a> = (
 fn monomer_sum<const DAMPING: bool>(
     entries: &[u32],
     pl: &[PairLoad],
+    pd: &[DVec3],
     pairs: &[Pair],
 ) -> (Load, DVec3, DVec3) {
     let mut acc = Load::default();
@@ -1162,25 +1209,27 @@ fn monomer_sum<const DAMPING: bool>(
     for &e in entries {
         let k = (e >> 1) as usize;
         let q = &pl[k];
+        // Without damping every damping force is zero: not read.
+        let fd = if DAMPING { pd[k] } else { DVec3::ZERO };
         let is_i = e & 1 == 0;
         if q.event_k == 0.0 || pairs[k].contact.is_some() {
             // Without damping every damping_i is zero: skip the sum.
             if is_i {
                 acc.force += q.force_i;
                 if DAMPING {
-                    acc.damping += q.damping_i;
+                    acc.damping += fd;
                 }
                 acc.torque += q.torque_i;
             } else {
                 acc.force -= q.force_i;
                 if DAMPING {
-                    acc.damping -= q.damping_i;
+                    acc.damping -= fd;
                 }
                 acc.torque += q.torque_j;
             }
             if q.event_k != 0.0 {
                 // Made this step: extra impulse k (F + F_d).
-                let j = q.event_k * (q.force_i + q.damping_i);
+                let j = q.event_k * (q.force_i + fd);
                 if is_i {
                     imp += j;
                 } else {
@@ -1189,7 +1238,7 @@ fn monomer_sum<const DAMPING: bool>(
             }
         } else {
             // Broken this step: only the impulses of the last loads.
-            let j = q.event_k * (q.force_i + q.damping_i);
+            let j = q.event_k * (q.force_i + fd);
             if is_i {
                 imp += j;
                 ang += q.event_k * q.torque_i;
@@ -1295,7 +1344,7 @@ impl KickDrift {
 /// for tau = delta/u of the step at creation and for tau = dt + (delta + delta_c)/u_sep at
 /// breaking, so an extra impulse F (tau - dt/2) is added in the second half kick.
 #[inline(always)]
-fn update_pair(ctx: &PairCtx, q: &mut Pair, out: &mut PairLoad) {
+fn update_pair(ctx: &PairCtx, q: &mut Pair, out: &mut PairLoad, damp: &mut DVec3) {
     let c = ctx.c;
     let r = separation_of(ctx, q);
     let d2 = r.length_squared();
@@ -1312,8 +1361,11 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, out: &mut PairLoad) {
         // Contact creation at delta >= 0 (physics.md §1.2).
         if d2 > two_r0 * two_r0 {
             *out = PairLoad::default();
+            if ctx.damping_g_s > 0.0 {
+                *damp = DVec3::ZERO;
+            }
         } else {
-            make_contact(ctx, q, r, d2, out);
+            make_contact(ctx, q, r, d2, out, damp);
         }
         return;
     };
@@ -1321,7 +1373,7 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, out: &mut PairLoad) {
     let inv_d = 1.0 / d;
     let e = r * inv_d;
     if two_r0 - d < -c.delta_c_cm {
-        break_contact(ctx, q, e, d, out);
+        break_contact(ctx, q, e, d, out, damp);
         return;
     }
     // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
@@ -1336,13 +1388,23 @@ fn update_pair(ctx: &PairCtx, q: &mut Pair, out: &mut PairLoad) {
         dissipated_erg[D_TWIST] += diss.twisting_erg;
     }
     *out = evaluate(ctx, i, j, shift, st, e, d, inv_d, &parts);
+    if ctx.damping_g_s > 0.0 {
+        *damp = damping_force(ctx, i, j, shift, e);
+    }
 }
 
 /// Creation of the contact of pair `q` at separation `r` (|r|^2 = d2 <= (2 r0)^2), with the
 /// creation-time correction (see `update_pair`).
 #[cold]
 #[inline(never)]
-fn make_contact(ctx: &PairCtx, q: &mut Pair, r: DVec3, d2: f64, out: &mut PairLoad) {
+fn make_contact(
+    ctx: &PairCtx,
+    q: &mut Pair,
+    r: DVec3,
+    d2: f64,
+    out: &mut PairLoad,
+    damp: &mut DVec3,
+) {
     let c = ctx.c;
     let (i, j) = (q.i as usize, q.j as usize);
     let d = d2.sqrt();
@@ -1351,6 +1413,7 @@ fn make_contact(ctx: &PairCtx, q: &mut Pair, r: DVec3, d2: f64, out: &mut PairLo
     let st = ContactState::fresh(e);
     q.contact = Some(st);
     let mut load = evaluate(ctx, i, j, q.shift, &st, e, d, inv_d, &st.spring_parts(c, e));
+    *damp = damping_force(ctx, i, j, q.shift, e);
     // Approach speed over the step (the drift used the mid-step velocities).
     let u = (ctx.vel[i] - ctx.vel[j] - shift_of(q.shift, ctx.rate_cm_s)).dot(e);
     let delta = 2.0 * c.r0_cm - d;
@@ -1366,7 +1429,14 @@ fn make_contact(ctx: &PairCtx, q: &mut Pair, r: DVec3, d2: f64, out: &mut PairLo
 /// correction from the last loads `*out` (see `update_pair`).
 #[cold]
 #[inline(never)]
-fn break_contact(ctx: &PairCtx, q: &mut Pair, e: DVec3, d: f64, out: &mut PairLoad) {
+fn break_contact(
+    ctx: &PairCtx,
+    q: &mut Pair,
+    e: DVec3,
+    d: f64,
+    out: &mut PairLoad,
+    damp: &mut DVec3,
+) {
     let c = ctx.c;
     let (i, j) = (q.i as usize, q.j as usize);
     let Some(st) = q.contact else { return };
@@ -1381,12 +1451,13 @@ fn break_contact(ctx: &PairCtx, q: &mut Pair, e: DVec3, d: f64, out: &mut PairLo
         let tau = (dt + (delta + c.delta_c_cm) / u_sep).clamp(0.0, dt);
         let k = tau - 0.5 * dt;
         if k != 0.0 {
-            // Carries the last loads for the impulses only (no force any more).
+            // Carries the last loads (and damping force) for the impulses only.
             out.event_k = k;
             return;
         }
     }
     *out = PairLoad::default();
+    *damp = DVec3::ZERO;
 }
 
 /// x_j + shift L - x_i (no shift arithmetic for the common unshifted pair).
@@ -1416,6 +1487,19 @@ fn rotate_pointer(q: DQuat, v: DVec3) -> DVec3 {
     }
 }
 
+/// Damping force on i of a contact along `e` (zero for k_n = 0):
+/// F_i = -k_n (m0/t_c) [(v_i - v_j').e] e with the image velocity v_j' = v_j + n dL/dt
+/// (physics.md §2, §3.1).
+#[inline(always)]
+fn damping_force(ctx: &PairCtx, i: usize, j: usize, shift: [i32; 3], e: DVec3) -> DVec3 {
+    if ctx.damping_g_s > 0.0 {
+        let v_rel = ctx.vel[j] + shift_of(shift, ctx.rate_cm_s) - ctx.vel[i];
+        (ctx.damping_g_s * v_rel.dot(e)) * e
+    } else {
+        DVec3::ZERO
+    }
+}
+
 /// Loads of a contact (pure function of the state), from its distance `d`, `inv_d = 1/d`,
 /// the unit vector `e` and the spring parts of its state.
 #[inline(always)]
@@ -1434,19 +1518,11 @@ fn evaluate(
     let c = ctx.c;
     let nf = pair::normal_force(c, 2.0 * c.r0_cm - d);
     let t = st.loads_from_parts(c, e, inv_d, parts);
+    let _ = (i, j, shift);
     // F_n > 0 is repulsive: pushes i away from j, along -e.
     let force_i = t.force_i_dyn - nf.force_dyn * e;
-    let damping_i = if ctx.damping_g_s > 0.0 {
-        // F_i = -k_n (m0/t_c) [(v_i - v_j').e] e with the image velocity v_j' = v_j + n dL/dt
-        // (physics.md §2, §3.1).
-        let v_rel = ctx.vel[j] + shift_of(shift, ctx.rate_cm_s) - ctx.vel[i];
-        (ctx.damping_g_s * v_rel.dot(e)) * e
-    } else {
-        DVec3::ZERO
-    };
     PairLoad {
         force_i,
-        damping_i,
         torque_i: t.torque_i_dyn_cm,
         torque_j: t.torque_j_dyn_cm,
         event_k: 0.0,
