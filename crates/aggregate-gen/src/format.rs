@@ -73,7 +73,7 @@ pub fn code_version() -> String {
     format!(
         "aggregate-gen {} (git {})",
         env!("CARGO_PKG_VERSION"),
-        env!("AGGREGATE_GEN_GIT_REV")
+        jkr_contact::GIT_REVISION
     )
 }
 

@@ -267,7 +267,7 @@ pub fn code_version() -> String {
     format!(
         "collision-sim {} (git {})",
         env!("CARGO_PKG_VERSION"),
-        env!("COLLISION_SIM_GIT_REV")
+        jkr_contact::GIT_REVISION
     )
 }
 

@@ -36,6 +36,10 @@ mod material;
 pub mod pair;
 pub mod two_body;
 
+/// The git revision this workspace was built from (`unknown` outside a git checkout), for the
+/// provenance of every output file.
+pub const GIT_REVISION: &str = env!("PEBBLE_CONTACT_GIT_REV");
+
 pub use engine::{Boundary, ContactRecord, Engine, EngineConfig, EngineError};
 pub use ledger::EnergyLedger;
 pub use material::{Material, MaterialConstants, MaterialError};

@@ -1,4 +1,5 @@
-//! Records the git revision in the binary, for the code version in every summary.json.
+//! Records the git revision of the build (`jkr_contact::GIT_REVISION`), which every crate
+//! writes into the provenance of its outputs (aggregate files, collision summaries).
 use std::process::Command;
 
 fn main() {
@@ -10,7 +11,8 @@ fn main() {
         .and_then(|o| String::from_utf8(o.stdout).ok())
         .map(|s| s.trim().to_string())
         .unwrap_or_else(|| "unknown".to_string());
-    println!("cargo:rustc-env=COLLISION_SIM_GIT_REV={rev}");
+    println!("cargo:rustc-env=PEBBLE_CONTACT_GIT_REV={rev}");
+    // HEAD moves on every commit; `refs` catches branch updates. Both are cheap to watch.
     for p in ["../../.git/HEAD", "../../.git/refs/heads"] {
         if std::path::Path::new(p).exists() {
             println!("cargo:rerun-if-changed={p}");
