@@ -81,7 +81,10 @@ proptest! {
     }
 
     /// The other direction, over a/r_p from 1e-12 to the end of the domain: a/r_p(v0(x)) = x
-    /// to max(1e-13/(d ln v0/d ln x), 8 ulp) relative in x (v0 is steep near phi_max, so x is well determined there).
+    /// to max((1e-13 + rounding of v0) / (d ln v0/d ln x), 8 ulp) relative in x (v0 is steep
+    /// near phi_max, so x is well determined there, but evaluating v0 itself there loses digits:
+    /// 1/phi_s - 1/phi_max in Eq. 14 amplifies one ulp by phi_max/(phi_max - phi_s); a CI run
+    /// found 5e-14 at phi_s = phi_max (1 - 2.2e-4), above the bound without that term).
     #[test]
     fn inverse_recovers_a_over_rp(ice: bool, phi_s in phi_s_strategy(), w in 0.0f64..1.0, c in log_uniform(0.3, 10.0)) {
         let m = ContactModel::new(&material(ice), phi_s).unwrap().with_c(c).unwrap();
@@ -90,8 +93,10 @@ proptest! {
         let v0 = m.v0_cm_s(x).unwrap();
         let s = m.contact(v0).unwrap();
         prop_assert!(!s.saturated);
-        // |d ln x| = |d ln v0| / slope, slope >= 2; the solver stops at |d ln v0| <= 1e-13.
-        let tol = (1e-13 / m.log_slope(x).unwrap()).max(8.0 * f64::EPSILON);
+        // |d ln x| = |d ln v0| / slope, slope >= 2; the solver stops at |d ln v0| <= 1e-13, and
+        // v0 is evaluated to 8 ulp times the cancellation factor of Eq. 14's bracket.
+        let rounding_v0 = 8.0 * f64::EPSILON * PHI_MAX / (PHI_MAX - phi_s);
+        let tol = ((1e-13 + rounding_v0) / m.log_slope(x).unwrap()).max(8.0 * f64::EPSILON);
         prop_assert!((s.a_over_rp / x - 1.0).abs() <= tol, "x {} -> v0 {} -> {}", x, v0, s.a_over_rp);
     }
 
