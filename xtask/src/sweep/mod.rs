@@ -9,6 +9,7 @@ pub mod config;
 pub mod cost;
 pub mod figures;
 pub mod grid;
+mod png;
 pub mod progress;
 pub mod report;
 pub mod runner;

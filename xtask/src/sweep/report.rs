@@ -298,6 +298,17 @@ pub fn build(
         }
         Err(e) => notes.push(format!("comet 67P: {e}")),
     }
+    // PNG copies beside the SVGs, for documents and viewers without SVG support.
+    for (name, caption) in figs.iter_mut() {
+        let svg = report.join(&*name);
+        match super::png::svg_to_png(&svg, &svg.with_extension("png")) {
+            Ok(()) => caption.push_str(&format!(
+                " (PNG: `{}`)",
+                Path::new(&*name).with_extension("png").display()
+            )),
+            Err(e) => notes.push(format!("PNG of {name}: {e}")),
+        }
+    }
 
     // The model's a/r_p at each point's v0 (fitted C), for the table.
     let model_at: Vec<Option<f64>> = points
