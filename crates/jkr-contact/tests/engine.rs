@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use jkr_contact::bench::random_aggregate;
-use jkr_contact::engine::{EngineError, MAX_DT_OVER_TC};
+use jkr_contact::engine::{BoxMotion, EngineError, MAX_DT_OVER_TC};
 use jkr_contact::{Boundary, ContactRecord, Engine, EngineConfig, Material};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
@@ -236,6 +236,132 @@ fn shrinking_box_ledger_balances_with_boundary_work() {
     e.set_box_side(e.box_side_cm().unwrap(), 0.0).unwrap();
     e.run(1000);
     assert!(e.virial_pressure_dyn_cm2().unwrap().is_finite());
+}
+
+/// A jittered, non-touching 4^3 lattice (spacing L/4) in a periodic box of side `l`.
+fn loose_lattice(c: &jkr_contact::MaterialConstants, l: f64, seed: u64) -> Vec<DVec3> {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+    let a = l / 4.0;
+    let mut pos = Vec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                let jit = DVec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                );
+                pos.push(
+                    (DVec3::new(i as f64, j as f64, k as f64) + 0.5) * a + 0.01 * c.r0_cm * jit,
+                );
+            }
+        }
+    }
+    pos
+}
+
+/// Affine box motion (physics.md §3.1 option B): monomers out of contact keep their
+/// fractional coordinates x / L while the box shrinks (to rounding: 1e-12 after 2000
+/// rescalings), their (peculiar) velocities stay zero, and nothing is wrapped.
+#[test]
+fn affine_box_keeps_fractional_coordinates() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let l = 40.0 * c.r0_cm; // spacing 10 r0: no contact before L shrinks by 80 %
+    let pos = loose_lattice(&c, l, 5);
+    let n = pos.len();
+    let frac0: Vec<DVec3> = pos.iter().map(|x| *x / l).collect();
+    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
+    let mut e = Engine::new(
+        &m,
+        pos,
+        vec![DVec3::ZERO; n],
+        vec![DVec3::ZERO; n],
+        vec![],
+        cfg,
+    )
+    .unwrap();
+    e.set_box_motion(BoxMotion::Affine).unwrap();
+    // Shrink by ~10 % at 1000 cm/s.
+    let steps = 2000;
+    let rate = -0.1 * l / (steps as f64 * e.config().dt_s);
+    e.set_box_side(l, rate).unwrap();
+    e.run(steps);
+    let side = e.box_side_cm().unwrap();
+    assert!((side / l - 0.9).abs() < 1e-9, "{}", side / l);
+    for (x, f0) in e.positions().iter().zip(&frac0) {
+        assert!((*x / side - *f0).abs().max_element() < 1e-12, "{x} {f0}");
+    }
+    assert!(e.velocities().iter().all(|v| *v == DVec3::ZERO));
+    assert_eq!(e.contact_count(), 0);
+    // A jump of the side rescales the coordinates too.
+    e.set_box_side(0.5 * side, 0.0).unwrap();
+    for (x, f0) in e.positions().iter().zip(&frac0) {
+        assert!((*x / (0.5 * side) - *f0).abs().max_element() < 1e-12);
+    }
+    // Open engines have no box to move.
+    let open = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+    let mut o = Engine::new(
+        &m,
+        vec![DVec3::ZERO],
+        vec![DVec3::ZERO],
+        vec![DVec3::ZERO],
+        vec![],
+        open,
+    )
+    .unwrap();
+    assert!(matches!(
+        o.set_box_motion(BoxMotion::Affine),
+        Err(EngineError::NotPeriodic)
+    ));
+}
+
+/// Affine shrinking box: the lattice is squeezed uniformly into contact everywhere (not only
+/// across the faces, as with moving images); the ledger balances once the affine boundary
+/// work sum force_i . r_ij dL / L is counted, momentum stays zero (no velocity jump at a wrap)
+/// and the pressure is positive.
+#[test]
+fn affine_shrinking_box_ledger_balances() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let l = 9.0 * c.r0_cm; // spacing 2.25 r0: contact after L shrinks by 11 %
+    let pos = loose_lattice(&c, l, 3);
+    let n = pos.len();
+    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
+    let mut e = Engine::new(
+        &m,
+        pos,
+        vec![DVec3::ZERO; n],
+        vec![DVec3::ZERO; n],
+        vec![],
+        cfg,
+    )
+    .unwrap();
+    e.set_box_motion(BoxMotion::Affine).unwrap();
+    let l0 = e.ledger();
+    // 13 % at 50 cm/s: every one of the 3 n = 192 lattice bonds closes.
+    let rate = -50.0;
+    let steps = (0.13 * l / 50.0 / e.config().dt_s) as u64;
+    e.set_box_side(l, rate).unwrap();
+    e.run(steps);
+    e.set_box_side(e.box_side_cm().unwrap(), 0.0).unwrap();
+    e.run(500);
+    let led = e.ledger();
+    let err = led.relative_error_since(&l0);
+    let p: DVec3 = e.velocities().iter().sum::<DVec3>() * c.m0_g;
+    eprintln!(
+        "affine: contacts {}, boundary work {:e}, ledger err {err:e}, P {:?}, momentum {p}",
+        e.contact_count(),
+        led.boundary_work_erg,
+        e.virial_pressure_dyn_cm2()
+    );
+    assert!(e.contact_count() >= 150, "{}", e.contact_count());
+    assert!(led.boundary_work_erg != 0.0);
+    // Measured 4.5e-5 (trapezoidal boundary work, dt^2 errors of the make events); the
+    // tolerance leaves a factor ~4.
+    assert!(err < 2e-4, "{err}");
+    // Momentum: the pair forces cancel to rounding (|F| ~ 1e-3 dyn over ~1e5 steps of 1e-11 s).
+    assert!(p.length() < 1e-15, "{p}");
 }
 
 /// Virial pressure of a pair compressed through the periodic boundary is positive
@@ -477,9 +603,8 @@ fn lattice_gas(m: &Material, seed: u64, v_cm_s: f64) -> (Vec<DVec3>, Vec<DVec3>,
 }
 
 /// Determinism in a shrinking periodic box (wraps, image contacts, boundary work): 1 and 2
-/// threads give bit-identical states and ledgers.
-#[test]
-fn periodic_one_and_two_threads_are_bit_identical() {
+/// threads give bit-identical states and ledgers, with either box motion.
+fn periodic_threads_are_bit_identical(motion: BoxMotion) {
     let m = Material::silicate();
     let c = m.constants().unwrap();
     let (pos, vel, l) = lattice_gas(&m, 4, 300.0);
@@ -500,6 +625,7 @@ fn periodic_one_and_two_threads_are_bit_identical() {
                 cfg,
             )
             .unwrap();
+            e.set_box_motion(motion).unwrap();
             e.set_box_side(l, -2000.0).unwrap();
             e.run(300);
             (
@@ -522,6 +648,16 @@ fn periodic_one_and_two_threads_are_bit_identical() {
         "no contact through a face"
     );
     assert!(a.3.boundary_work_erg != 0.0);
+}
+
+#[test]
+fn periodic_one_and_two_threads_are_bit_identical() {
+    periodic_threads_are_bit_identical(BoxMotion::MovingImages);
+}
+
+#[test]
+fn affine_periodic_one_and_two_threads_are_bit_identical() {
+    periodic_threads_are_bit_identical(BoxMotion::Affine);
 }
 
 /// Bit-identical restart in a periodic box (fixed side, k_n = 0).

@@ -33,6 +33,23 @@ pub enum Boundary {
     },
 }
 
+/// How a changing periodic box moves the monomers (physics.md §3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoxMotion {
+    /// Option A: positions are not rescaled, only L(t) changes; the image of `j` in cell `n`
+    /// moves with v_j + n dL/dt and a monomer leaving through a face takes its image's
+    /// velocity. The material closes in across each face at |dL/dt| = C_v L / t_c.
+    #[default]
+    MovingImages,
+    /// Option B: every position is rescaled with the box each step, x -> x L(t+dt) / L(t),
+    /// and velocities are peculiar (images move with v_j, a wrap keeps the velocity), as
+    /// LAMMPS' `fix deform ... remap x`. Isotropic scaling keeps every pair direction, so
+    /// only normal overlaps change; neighbouring monomers approach at C_v |r_ij| / t_c
+    /// whatever the box size.
+    Affine,
+}
+
 /// Engine parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EngineConfig {

@@ -18,8 +18,8 @@ use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 
 pub use config::{
-    Boundary, ContactRecord, EngineConfig, EngineError, DEFAULT_DT_OVER_TC, MAX_DT_OVER_TC,
-    MAX_INITIAL_OVERLAP_OVER_DELTA0,
+    Boundary, BoxMotion, ContactRecord, EngineConfig, EngineError, DEFAULT_DT_OVER_TC,
+    MAX_DT_OVER_TC, MAX_INITIAL_OVERLAP_OVER_DELTA0,
 };
 use neighbors::{NeighborSearch, PairKey};
 
@@ -142,6 +142,7 @@ pub struct Engine {
     periodic: bool,
     side_cm: f64,
     rate_cm_s: f64,
+    box_motion: BoxMotion,
     side_at_rebuild_cm: f64,
     skin_cm: f64,
     cutoff_cm: f64,
@@ -242,6 +243,7 @@ impl Engine {
             periodic,
             side_cm,
             rate_cm_s: 0.0,
+            box_motion: BoxMotion::MovingImages,
             side_at_rebuild_cm: side_cm,
             skin_cm,
             cutoff_cm,
@@ -432,7 +434,7 @@ impl Engine {
             omega: &self.omega,
             scratch: &self.scratch,
             side_cm: self.side_cm,
-            rate_cm_s: self.rate_cm_s,
+            rate_cm_s: self.image_rate_cm_s(),
             dt_s: self.config.dt_s,
             damping_g_s: self.damping_g_s,
         };
@@ -646,8 +648,13 @@ impl Engine {
         if !self.periodic {
             return 0.0;
         }
-        // G = sum over contacts of force_i . shift, in fixed chunks of the pair list.
-        let (pairs, loads) = (&self.pairs, &self.pair_load);
+        // G = dU/dL at fixed monomer coordinates, in fixed chunks of the pair list. Moving
+        // images: only image contacts depend on L, r_ij = x_j + n L - x_i, so
+        // G = sum force_i . n. Affine: every separation scales with L, so
+        // G = sum force_i . r_ij / L (first order in dL; pair directions do not change).
+        let (pairs, loads, pos) = (&self.pairs, &self.pair_load, &self.pos);
+        let affine = self.box_motion == BoxMotion::Affine;
+        let side = self.side_cm;
         let chunks = pairs.len().div_ceil(SUM_CHUNK);
         if self.chunk_sums.len() < chunks {
             self.chunk_sums.resize(chunks, 0.0);
@@ -658,7 +665,12 @@ impl Engine {
                 .iter()
                 .zip(&loads[r])
                 .map(|(p, q)| {
-                    if p.contact.is_some() && p.shift != [0; 3] {
+                    if p.contact.is_none() {
+                        0.0
+                    } else if affine {
+                        let (i, j) = (p.i as usize, p.j as usize);
+                        q.force_i.dot(pos[j] + shift_of(p.shift, side) - pos[i]) / side
+                    } else if p.shift != [0; 3] {
                         q.force_i.dot(shift_of(p.shift, 1.0))
                     } else {
                         0.0
@@ -699,7 +711,12 @@ impl Engine {
             damping: self.damping_g_s > 0.0,
             periodic: self.periodic,
             side_cm: side_new,
-            rate_cm_s: self.rate_cm_s,
+            rate_cm_s: self.image_rate_cm_s(),
+            scale: if self.box_motion == BoxMotion::Affine && side_new != side_old {
+                side_new / side_old
+            } else {
+                1.0
+            },
         };
         // First half kick, drift, rotation of this step, wraps; the largest squared
         // displacement since the last rebuild (max is exact in any order). Fixed chunks with
@@ -749,8 +766,16 @@ impl Engine {
             self.boundary_work_erg +=
                 det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.wrap_ke);
         }
-        // Rebuild when a pair may have closed by more than the skin: 2 max|disp| + sqrt(3)|dL|.
-        let box_drift = 3f64.sqrt() * (self.side_cm - self.side_at_rebuild_cm).abs();
+        // Rebuild when a pair may have closed by more than the skin: 2 max|disp| plus the box
+        // term. Moving images: an image pair closes by up to sqrt(3)|dL|. Affine: a pair
+        // beyond the cutoff c at the rebuild is now at >= S c - 2 max|disp| with
+        // S = L / L_rebuild, so the box term is |1 - S| c (about L / c times smaller).
+        let box_drift = match self.box_motion {
+            BoxMotion::MovingImages => 3f64.sqrt() * (self.side_cm - self.side_at_rebuild_cm).abs(),
+            BoxMotion::Affine => {
+                (1.0 - self.side_cm / self.side_at_rebuild_cm).abs() * self.cutoff_cm
+            }
+        };
         if 2.0 * max_disp2.sqrt() + box_drift > self.skin_cm {
             self.rebuild_pair_list();
         }
@@ -762,7 +787,7 @@ impl Engine {
             omega: &self.omega,
             scratch: &self.scratch,
             side_cm: self.side_cm,
-            rate_cm_s: self.rate_cm_s,
+            rate_cm_s: self.image_rate_cm_s(),
             dt_s: dt,
             damping_g_s: self.damping_g_s,
         };
@@ -836,8 +861,8 @@ impl Engine {
                 det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.damping_work);
         }
         if self.periodic && side_new != side_old {
-            // d(KE + U)/dt = sum_c F_i . shift dL/dt (explicit L dependence of the image
-            // contacts), integrated with the trapezoidal rule over the step.
+            // d(KE + U)/dt = G dL/dt with G = dU/dL at fixed coordinates (`sum_boundary`),
+            // integrated with the trapezoidal rule over the step.
             let g_new = self.sum_boundary();
             self.boundary_work_erg += 0.5 * (self.boundary_sum + g_new) * (side_new - side_old);
             self.boundary_sum = g_new;
@@ -991,8 +1016,9 @@ impl Engine {
     }
 
     /// Sets the periodic box side and its rate of change dL/dt; the side then evolves
-    /// linearly, L += rate dt per step, until set again. The images move with v_j + n dL/dt
-    /// (physics.md §3.1 option A). A jump of the side (side_cm != current side) is allowed;
+    /// linearly, L += rate dt per step, until set again. With [`BoxMotion::MovingImages`]
+    /// the images move with v_j + n dL/dt (physics.md §3.1 option A); with
+    /// [`BoxMotion::Affine`] the coordinates scale with the box (option B, also for a jump). A jump of the side (side_cm != current side) is allowed;
     /// its work is booked to first order as sum F_i.n (L_new - L_old). Prefer calling with the
     /// current side and a new rate. The side stops shrinking at 2 (2 r0 + skin).
     pub fn set_box_side(&mut self, side_cm: f64, rate_cm_s: f64) -> Result<(), EngineError> {
@@ -1008,10 +1034,24 @@ impl Engine {
         if !rate_cm_s.is_finite() {
             return Err(EngineError::BoxRate { rate_cm_s });
         }
-        // G = sum F_i . n at the current loads (not tracked while the side is fixed).
-        self.boundary_sum = self.sum_boundary();
+        // G = dU/dL at the current loads: tracked by `step` while the side moves (the value
+        // of the last step is current), recomputed after steps at a fixed side.
+        if self.rate_cm_s == 0.0 {
+            self.boundary_sum = self.sum_boundary();
+        }
         self.rate_cm_s = rate_cm_s;
-        if side_cm != self.side_cm {
+        if side_cm != self.side_cm && self.box_motion == BoxMotion::Affine {
+            // Affine jump: every coordinate scales with the box, nothing wraps.
+            self.boundary_work_erg += self.boundary_sum * (side_cm - self.side_cm);
+            let scale = side_cm / self.side_cm;
+            let top = side_cm * (1.0 - f64::EPSILON);
+            for x in &mut self.pos {
+                *x = (*x * scale).clamp(DVec3::ZERO, DVec3::splat(top));
+            }
+            self.side_cm = side_cm;
+            self.rebuild_pair_list();
+            self.evaluate_initial_loads();
+        } else if side_cm != self.side_cm {
             self.boundary_work_erg += self.boundary_sum * (side_cm - self.side_cm);
             self.side_cm = side_cm;
             // Keep positions in [0, L): wrap (velocity shifted to the image's, KE change booked
@@ -1045,6 +1085,32 @@ impl Engine {
             self.evaluate_initial_loads();
         }
         Ok(())
+    }
+
+    /// How a changing box moves the monomers ([`BoxMotion`]); moving images by default.
+    pub fn box_motion(&self) -> BoxMotion {
+        self.box_motion
+    }
+
+    /// Selects how a changing box moves the monomers (physics.md §3.1 options A and B).
+    /// Periodic engines only.
+    pub fn set_box_motion(&mut self, motion: BoxMotion) -> Result<(), EngineError> {
+        if !self.periodic {
+            return Err(EngineError::NotPeriodic);
+        }
+        self.box_motion = motion;
+        // dU/dL differs between the two motions.
+        self.boundary_sum = self.sum_boundary();
+        Ok(())
+    }
+
+    /// Velocity of the image cell (1, 0, 0) relative to the home cell: dL/dt with moving
+    /// images, 0 in the affine (peculiar-velocity) frame.
+    fn image_rate_cm_s(&self) -> f64 {
+        match self.box_motion {
+            BoxMotion::MovingImages => self.rate_cm_s,
+            BoxMotion::Affine => 0.0,
+        }
     }
 
     /// Sets the damping coefficient k_n (>= 0, finite).
@@ -1261,6 +1327,8 @@ struct KickDrift {
     periodic: bool,
     side_cm: f64,
     rate_cm_s: f64,
+    /// Affine rescaling of this step, L(t+dt) / L(t) (1 with moving images).
+    scale: f64,
 }
 
 impl KickDrift {
@@ -1279,6 +1347,11 @@ impl KickDrift {
         *w += (h * self.inv_i) * l.torque;
         let dx = self.dt_s * *v;
         *x += dx;
+        // The affine part is left out of `disp`: it changes a pair separation by at most
+        // |1 - scale| |r_ij| < |dL|, which the rebuild test already covers with sqrt(3) |dL|.
+        if self.scale != 1.0 {
+            *x *= self.scale;
+        }
         s.disp += dx;
         s.rot = rotation_quat(self.dt_s * *w);
         s.wrap = [0; 3];
