@@ -14,6 +14,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use jkr_contact::engine::BoxMotion;
+
 use crate::error::{AggregateError, Result};
 use crate::format::Aggregate;
 use crate::neighbors::close_pairs;
@@ -69,6 +71,10 @@ pub struct CompressParams {
     /// the effective rate is min(C_v, cap t_c / L), a smooth slow-down while the box is large
     /// (large N, low phi). `None`: constant C_v. Not calibrated yet (docs/validation.md).
     pub max_face_speed_cm_s: Option<f64>,
+    /// How the shrinking box moves the monomers: moving images (option A, the default) or
+    /// affine rescaling of every coordinate (option B); docs/validation.md compares them.
+    #[serde(default)]
+    pub box_motion: BoxMotion,
     /// Stop the compression after this many steps (rounded up to a segment boundary), to
     /// checkpoint a long run; compressing the result again with the same parameters
     /// continues it exactly.
@@ -88,6 +94,7 @@ impl CompressParams {
             sample_every_steps: 10,
             relax: Some(RelaxParams::default()),
             max_face_speed_cm_s: None,
+            box_motion: BoxMotion::MovingImages,
             max_steps: None,
         }
     }
@@ -310,6 +317,9 @@ pub fn compress_with_progress(
         }
         remove_drift(&mut state);
         let mut engine = engine_for(&state, params.k_n, params.dt_over_tc)?;
+        engine
+            .set_box_motion(params.box_motion)
+            .map_err(engine_error)?;
         for _ in 0..SEGMENT_STEPS {
             let side = engine.box_side_cm().unwrap_or_default();
             let cv = match params.max_face_speed_cm_s {
@@ -408,7 +418,10 @@ pub fn compress_with_progress(
     p.insert("segment_steps".into(), json!(SEGMENT_STEPS));
     p.insert(
         "method".into(),
-        json!("moving images (physics.md 3.1 option A)"),
+        json!(match params.box_motion {
+            BoxMotion::MovingImages => "moving images (physics.md 3.1 option A)",
+            BoxMotion::Affine => "affine rescaling (physics.md 3.1 option B)",
+        }),
     );
     record_relaxation(
         &mut p,

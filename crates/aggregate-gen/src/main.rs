@@ -15,6 +15,7 @@ use aggregate_gen::{
 };
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use jkr_contact::engine::BoxMotion;
 use jkr_contact::Material;
 
 #[derive(Debug, Parser)]
@@ -83,6 +84,13 @@ enum Command {
     },
 }
 
+/// `--box-motion` values.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum BoxMotionArg {
+    Images,
+    Affine,
+}
+
 #[derive(Debug, Args)]
 struct CompressArgs {
     /// Input aggregate (BCCA or a partly compressed periodic aggregate).
@@ -113,6 +121,11 @@ struct CompressArgs {
     /// Cap on the image closing speed C_v L / t_c (cm/s): slows the start of large boxes.
     #[arg(long)]
     max_face_speed_cm_s: Option<f64>,
+    /// How the box moves the monomers: `images` (moving images, physics.md 3.1 option A) or
+    /// `affine` (every coordinate rescaled with the box, option B; no velocity jump at the
+    /// faces, so the closing speed does not grow with the box: use it for large N).
+    #[arg(long, value_enum, default_value_t = BoxMotionArg::Images)]
+    box_motion: BoxMotionArg,
     /// Skip the final relaxation at fixed box.
     #[arg(long)]
     no_relax: bool,
@@ -328,6 +341,10 @@ fn compress_cmd(args: CompressArgs, progress: &mut CliProgress) -> Result<(), Ag
     params.dt_over_tc = args.dt_over_tc;
     params.max_steps = args.max_steps;
     params.max_face_speed_cm_s = args.max_face_speed_cm_s;
+    params.box_motion = match args.box_motion {
+        BoxMotionArg::Images => BoxMotion::MovingImages,
+        BoxMotionArg::Affine => BoxMotion::Affine,
+    };
     params.relax = (!args.no_relax).then(|| RelaxParams {
         kinetic_tolerance: args.relax_tolerance,
         dt_over_tc: args.dt_over_tc,
