@@ -4,8 +4,10 @@
 //!
 //! The box shrinks at a constant dimensionless strain rate C_v = -(dL/dt) t_c / L, i.e.
 //! L = L0 exp(-C_v t / t_c), applied per step as L_{n+1} = L_n (1 - C_v dt/t_c) through the
-//! engine's moving-image boundary (option A: positions are not rescaled, images move with
-//! v + n dL/dt). The last step is shortened so that L lands on the target exactly.
+//! engine's periodic box, by default with affine motion (option B: every coordinate scales
+//! with the box, velocities are peculiar), optionally with moving images (option A:
+//! positions are not rescaled, images move with v + n dL/dt). The last step is shortened so
+//! that L lands on the target exactly.
 
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
@@ -30,10 +32,16 @@ pub const PHI_MAX: f64 = std::f64::consts::SQRT_2 * PI / 6.0;
 
 /// Default dimensionless strain rate C_v (calibration in docs/validation.md, aggregate-gen).
 ///
-/// Calibrated with N = 1024. The images close in at C_v L / t_c, which grows with the box,
-/// so at N = 16384 this rate is not quasi-static at low phi (measured; see the docs): scale it
-/// down about as N^(-1/3) or slower for large aggregates.
+/// Calibrated with N = 1024 for both box motions and checked at N = 16384 with the default
+/// affine motion ([`DEFAULT_BOX_MOTION`]). With moving images the material closes in across
+/// the faces at C_v L / t_c, which grows with the box, so at N = 16384 this rate over-compacts
+/// (measured; see the docs): moving images need C_v scaled down about as N^(-1/3) or slower.
 pub const DEFAULT_STRAIN_RATE: f64 = 1e-4;
+
+/// Default box motion of [`compress`]: affine (physics.md 3.1 option B). It reproduces the
+/// moving-image P(phi) at the slowest calibrated rate (N = 1024) and, unlike moving images, its
+/// P(phi) at the default rate does not depend on N (1024 vs 16384, docs/validation.md).
+pub const DEFAULT_BOX_MOTION: BoxMotion = BoxMotion::Affine;
 
 /// Largest accepted strain rate: beyond it the box closes by 1% per t_c and nothing is
 /// quasi-static any more.
@@ -71,8 +79,10 @@ pub struct CompressParams {
     /// the effective rate is min(C_v, cap t_c / L), a smooth slow-down while the box is large
     /// (large N, low phi). `None`: constant C_v. Not calibrated yet (docs/validation.md).
     pub max_face_speed_cm_s: Option<f64>,
-    /// How the shrinking box moves the monomers: moving images (option A, the default) or
-    /// affine rescaling of every coordinate (option B); docs/validation.md compares them.
+    /// How the shrinking box moves the monomers: affine rescaling of every coordinate
+    /// (option B, [`DEFAULT_BOX_MOTION`]) or moving images (option A); docs/validation.md
+    /// compares them. Records without the field are moving-image runs (the only motion
+    /// before it existed).
     #[serde(default)]
     pub box_motion: BoxMotion,
     /// Stop the compression after this many steps (rounded up to a segment boundary), to
@@ -94,7 +104,7 @@ impl CompressParams {
             sample_every_steps: 10,
             relax: Some(RelaxParams::default()),
             max_face_speed_cm_s: None,
-            box_motion: BoxMotion::MovingImages,
+            box_motion: DEFAULT_BOX_MOTION,
             max_steps: None,
         }
     }

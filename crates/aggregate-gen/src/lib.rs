@@ -35,11 +35,12 @@ pub use carve::{carve, carve_with_progress, CarveParams, CarveReport};
 pub use components::largest_connected_component;
 pub use compress::{
     compress, compress_with_progress, compressive_strength_eq5_dyn_cm2, CompressParams,
-    PressureCurve, PressureSample, DEFAULT_STRAIN_RATE, MAX_STRAIN_RATE, PHI_MAX,
+    PressureCurve, PressureSample, DEFAULT_BOX_MOTION, DEFAULT_STRAIN_RATE, MAX_STRAIN_RATE,
+    PHI_MAX,
 };
 pub use error::{AggregateError, Result};
 pub use format::{code_version, Aggregate, GrowthLevel, Provenance, FORMAT_VERSION};
-pub use jkr_contact::engine::ContactRecord;
+pub use jkr_contact::engine::{BoxMotion, ContactRecord};
 pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, ImportOptions};
 pub use progress::{NoProgress, Progress};
 pub use sim::{

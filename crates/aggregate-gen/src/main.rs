@@ -121,10 +121,11 @@ struct CompressArgs {
     /// Cap on the image closing speed C_v L / t_c (cm/s): slows the start of large boxes.
     #[arg(long)]
     max_face_speed_cm_s: Option<f64>,
-    /// How the box moves the monomers: `images` (moving images, physics.md 3.1 option A) or
-    /// `affine` (every coordinate rescaled with the box, option B; no velocity jump at the
-    /// faces, so the closing speed does not grow with the box: use it for large N).
-    #[arg(long, value_enum, default_value_t = BoxMotionArg::Images)]
+    /// How the box moves the monomers: `affine` (every coordinate rescaled with the box,
+    /// physics.md 3.1 option B; neighbours approach at C_v r / t_c whatever the box size) or
+    /// `images` (moving images, option A; the material closes in across the faces at
+    /// C_v L / t_c, which over-compacts large cells at the default rate).
+    #[arg(long, value_enum, default_value_t = BoxMotionArg::Affine)]
     box_motion: BoxMotionArg,
     /// Skip the final relaxation at fixed box.
     #[arg(long)]

@@ -178,30 +178,35 @@ fn carving_keeps_about_pi_over_six_of_the_cell() {
     assert!(big.monomers() as f64 > 0.95 * report8.carved_monomers as f64);
 }
 
-/// Affine box motion (physics.md 3.1 option B): the target is reached exactly, the pressure
-/// curve rises, the method is recorded, and a checkpointed run continues bit-identically.
+/// Both box motions (physics.md 3.1: affine, the default, and moving images): the target is
+/// reached exactly, the pressure curve rises, the method is recorded, and a checkpointed run
+/// continues bit-identically.
 #[test]
-fn affine_compression_reaches_target_and_continues_exactly() {
+fn both_box_motions_reach_the_target_and_continue_exactly() {
+    use aggregate_gen::BoxMotion;
+    assert_eq!(CompressParams::new(0.1).box_motion, BoxMotion::Affine);
     let agg = bcca(64, 2, &Material::ice()).unwrap();
-    let mut params = fast(0.12);
-    params.box_motion = jkr_contact::engine::BoxMotion::Affine;
-    let (straight, curve) = compress(&agg, &params).unwrap();
-    assert!(curve.reached_target);
-    assert!((straight.info().filling_factor / 0.12 - 1.0).abs() < 1e-9);
-    let last = curve.samples.last().unwrap().pressure_dyn_cm2;
-    assert!(last > 0.0 && last > curve.samples[0].pressure_dyn_cm2);
-    let prov = &straight.provenance.last().unwrap().parameters;
-    assert!(
-        prov["method"].as_str().unwrap().contains("affine"),
-        "{prov:?}"
-    );
+    for (motion, name) in [
+        (BoxMotion::Affine, "affine"),
+        (BoxMotion::MovingImages, "moving images"),
+    ] {
+        let mut params = fast(0.12);
+        params.box_motion = motion;
+        let (straight, curve) = compress(&agg, &params).unwrap();
+        assert!(curve.reached_target);
+        assert!((straight.info().filling_factor / 0.12 - 1.0).abs() < 1e-9);
+        let last = curve.samples.last().unwrap().pressure_dyn_cm2;
+        assert!(last > 0.0 && last > curve.samples[0].pressure_dyn_cm2);
+        let prov = &straight.provenance.last().unwrap().parameters;
+        assert!(prov["method"].as_str().unwrap().contains(name), "{prov:?}");
 
-    let mut first = params.clone();
-    first.max_steps = Some(3 * SEGMENT_STEPS);
-    let (partial, _) = compress(&agg, &first).unwrap();
-    let (resumed, _) = compress(&partial, &params).unwrap();
-    assert_eq!(straight.positions_cm, resumed.positions_cm);
-    assert_eq!(straight.velocities_cm_s, resumed.velocities_cm_s);
-    assert_eq!(straight.contacts, resumed.contacts);
-    assert_eq!(straight.box_side_cm, resumed.box_side_cm);
+        let mut first = params.clone();
+        first.max_steps = Some(3 * SEGMENT_STEPS);
+        let (partial, _) = compress(&agg, &first).unwrap();
+        let (resumed, _) = compress(&partial, &params).unwrap();
+        assert_eq!(straight.positions_cm, resumed.positions_cm);
+        assert_eq!(straight.velocities_cm_s, resumed.velocities_cm_s);
+        assert_eq!(straight.contacts, resumed.contacts);
+        assert_eq!(straight.box_side_cm, resumed.box_side_cm);
+    }
 }
