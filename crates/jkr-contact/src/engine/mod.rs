@@ -692,6 +692,49 @@ impl Engine {
 
     /// Advances by one time step (velocity Verlet for translation and rotation).
     pub fn step(&mut self) {
+        let (p, side_old) = self.kick_params();
+        let max_disp2 = self.first_half_pass(&p);
+        self.pair_phase(&p, side_old, max_disp2);
+        self.second_half_pass(&p);
+        self.finish_step();
+    }
+
+    /// Advances by `n` steps. The same arithmetic as `n` calls of [`Self::step`] (the results
+    /// are bit-identical); without damping (k_n = 0) the second half kick of each step and the
+    /// first half kick of the next run as one pass over the monomers (one read of their state
+    /// and one parallel region fewer per step).
+    pub fn run(&mut self, n: u64) {
+        if n == 0 {
+            return;
+        }
+        if self.damping_g_s > 0.0 {
+            // The damping work of each kick is summed between the two kicks: separate passes.
+            for _ in 0..n {
+                self.step();
+            }
+            return;
+        }
+        let (mut p, mut side_old) = self.kick_params();
+        let mut max_disp2 = self.first_half_pass(&p);
+        for k in 0..n {
+            self.pair_phase(&p, side_old, max_disp2);
+            if k + 1 == n {
+                self.second_half_pass(&p);
+                self.finish_step();
+                break;
+            }
+            // The next step's box update and kick parameters read only the side and rate,
+            // which the second half kick does not touch.
+            let (p_next, side_next) = self.kick_params();
+            max_disp2 = self.fused_kick_pass(&p, &p_next);
+            self.finish_step();
+            (p, side_old) = (p_next, side_next);
+        }
+    }
+
+    /// The box update of the coming step and its kick parameters; returns them with the side
+    /// before the step. Sets `rate_cm_s` to 0 when the box reaches its minimum side.
+    fn kick_params(&mut self) -> (KickDrift, f64) {
         let dt = self.config.dt_s;
         let side_old = self.side_cm;
         let mut side_new = self.side_cm;
@@ -718,9 +761,13 @@ impl Engine {
                 1.0
             },
         };
-        // First half kick, drift, rotation of this step, wraps; the largest squared
-        // displacement since the last rebuild (max is exact in any order). Fixed chunks with
-        // a plain loop inside (less iterator overhead per monomer than a zipped par_iter).
+        (p, side_old)
+    }
+
+    /// First half kick, drift, rotation of this step, wraps; returns the largest squared
+    /// displacement since the last rebuild (max is exact in any order). Fixed chunks with
+    /// a plain loop inside (less iterator overhead per monomer than a zipped par_iter).
+    fn first_half_pass(&mut self, p: &KickDrift) -> f64 {
         let body = |((x, v), (w, (l, s))): FirstHalfChunk| {
             let mut m = 0.0f64;
             for ((x, v), (w, (l, s))) in x
@@ -733,7 +780,7 @@ impl Engine {
             }
             m
         };
-        let max_disp2 = if self.parallel_particles() {
+        if self.parallel_particles() {
             self.pos
                 .par_chunks_mut(MONOMER_CHUNK)
                 .zip(self.vel.par_chunks_mut(MONOMER_CHUNK))
@@ -751,7 +798,14 @@ impl Engine {
                 (&mut self.pos[..], &mut self.vel[..]),
                 (&mut self.omega[..], (&self.load[..], &mut self.scratch[..])),
             ))
-        };
+        }
+    }
+
+    /// The middle of a step after the drift: the new side, wraps, the rebuild test, the
+    /// pair pass and the boundary term of a moving box.
+    fn pair_phase(&mut self, p: &KickDrift, side_old: f64, max_disp2: f64) {
+        let dt = self.config.dt_s;
+        let side_new = p.side_cm;
         self.side_cm = side_new;
         let any_wrap = self.periodic && self.scratch.iter().any(|s| s.wrap != [0; 3]);
         if any_wrap {
@@ -808,7 +862,19 @@ impl Engine {
                 &mut self.pair_damping[..],
             ));
         }
-        // Per-monomer sums of the pair loads in CSR order, fused with the second half kick.
+        if self.periodic && side_new != side_old {
+            // d(KE + U)/dt = G dL/dt with G = dU/dL at fixed coordinates (`sum_boundary`),
+            // integrated with the trapezoidal rule over the step. (Reads the pair loads and
+            // positions only, which the second half kick does not change.)
+            let g_new = self.sum_boundary();
+            self.boundary_work_erg += 0.5 * (self.boundary_sum + g_new) * (side_new - side_old);
+            self.boundary_sum = g_new;
+        }
+    }
+
+    /// Per-monomer sums of the pair loads in CSR order, fused with the second half kick; the
+    /// damping work of the step.
+    fn second_half_pass(&mut self, p: &KickDrift) {
         let (csr_start, csr, pl, pd, pairs) = (
             &self.csr_start,
             &self.csr,
@@ -860,22 +926,71 @@ impl Engine {
             self.damping_erg +=
                 det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.damping_work);
         }
-        if self.periodic && side_new != side_old {
-            // d(KE + U)/dt = G dL/dt with G = dU/dL at fixed coordinates (`sum_boundary`),
-            // integrated with the trapezoidal rule over the step.
-            let g_new = self.sum_boundary();
-            self.boundary_work_erg += 0.5 * (self.boundary_sum + g_new) * (side_new - side_old);
-            self.boundary_sum = g_new;
-        }
-        self.time_s += dt;
-        self.steps += 1;
     }
 
-    /// Advances by `n` steps.
-    pub fn run(&mut self, n: u64) {
-        for _ in 0..n {
-            self.step();
+    /// Without damping: the second half kick of this step (`p`) and the first half kick of
+    /// the next (`next`) per monomer in one pass, the same operations in the same order as
+    /// [`Self::second_half_pass`] then [`Self::first_half_pass`]; returns the next step's
+    /// largest squared displacement.
+    fn fused_kick_pass(&mut self, p: &KickDrift, next: &KickDrift) -> f64 {
+        debug_assert!(!p.damping && !next.damping);
+        let (csr_start, csr, pl, pd, pairs) = (
+            &self.csr_start,
+            &self.csr,
+            &self.pair_load,
+            &self.pair_damping,
+            &self.pairs,
+        );
+        let body = |(c, ((x, v), (w, (l, s)))): FusedChunk| {
+            let k0 = c * MONOMER_CHUNK;
+            let mut m = 0.0f64;
+            for (k, ((x, v), (w, (l, s)))) in x
+                .iter_mut()
+                .zip(v.iter_mut())
+                .zip(w.iter_mut().zip(l.iter_mut().zip(s.iter_mut())))
+                .enumerate()
+            {
+                let k = k0 + k;
+                let range = csr_start[k] as usize..csr_start[k + 1] as usize;
+                let (sum, imp, ang) = monomer_sum::<false>(&csr[range], pl, pd, pairs);
+                *l = sum;
+                p.second_half(v, w, l, imp, ang, s);
+                next.first_half(x, v, w, l, s);
+                m = m.max(s.disp.length_squared());
+            }
+            m
+        };
+        if self.parallel_particles() {
+            self.pos
+                .par_chunks_mut(MONOMER_CHUNK)
+                .zip(self.vel.par_chunks_mut(MONOMER_CHUNK))
+                .zip(
+                    self.omega.par_chunks_mut(MONOMER_CHUNK).zip(
+                        self.load
+                            .par_chunks_mut(MONOMER_CHUNK)
+                            .zip(self.scratch.par_chunks_mut(MONOMER_CHUNK)),
+                    ),
+                )
+                .enumerate()
+                .map(body)
+                .reduce(|| 0.0, f64::max)
+        } else {
+            body((
+                0,
+                (
+                    (&mut self.pos[..], &mut self.vel[..]),
+                    (
+                        &mut self.omega[..],
+                        (&mut self.load[..], &mut self.scratch[..]),
+                    ),
+                ),
+            ))
         }
+    }
+
+    fn finish_step(&mut self) {
+        self.time_s += self.config.dt_s;
+        self.steps += 1;
     }
 
     // ------------------------------------------------------------------ access
@@ -1250,6 +1365,16 @@ type FirstHalfChunk<'a> = (
     (&'a mut [DVec3], (&'a [Load], &'a mut [Scratch])),
 );
 
+/// The zipped per-monomer chunks (with their chunk index) of the second half kick fused with
+/// the next step's first half kick.
+type FusedChunk<'a> = (
+    usize,
+    (
+        (&'a mut [DVec3], &'a mut [DVec3]),
+        (&'a mut [DVec3], (&'a mut [Load], &'a mut [Scratch])),
+    ),
+);
+
 /// The zipped per-monomer chunks (with their chunk index) of the fused accumulation and
 /// second half kick.
 type SecondHalfChunk<'a> = (
@@ -1333,7 +1458,7 @@ struct KickDrift {
 
 impl KickDrift {
     /// v(t+dt/2), omega(t+dt/2), x(t+dt), the rotation over the step, and the wrap.
-    #[inline]
+    #[inline(always)]
     fn first_half(&self, x: &mut DVec3, v: &mut DVec3, w: &mut DVec3, l: &Load, s: &mut Scratch) {
         let h = 0.5 * self.dt_s;
         let v0 = *v;
@@ -1382,7 +1507,7 @@ impl KickDrift {
     }
 
     /// v(t+dt), omega(t+dt), with the event impulses `imp` and `ang` of this step.
-    #[inline]
+    #[inline(always)]
     fn second_half(
         &self,
         v: &mut DVec3,
@@ -1605,6 +1730,125 @@ fn evaluate(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// Everything a run leaves behind, for bit-wise comparisons.
+    type Snapshot = (
+        Vec<DVec3>,
+        Vec<DVec3>,
+        Vec<DVec3>,
+        Vec<ContactRecord>,
+        EnergyLedger,
+        Option<f64>,
+        u64,
+    );
+
+    fn snapshot(e: &Engine) -> Snapshot {
+        (
+            e.positions().to_vec(),
+            e.velocities().to_vec(),
+            e.angular_velocities().to_vec(),
+            e.contacts(),
+            e.ledger(),
+            e.virial_pressure_dyn_cm2(),
+            e.pair_list_rebuilds(),
+        )
+    }
+
+    /// `make` builds the engine; it is advanced by `steps` with `run` in pieces and with
+    /// single `step` calls, on 1 and 2 threads: all four must agree bit for bit.
+    fn run_matches_steps(make: &(dyn Fn() -> Engine + Sync), steps: u64) -> Snapshot {
+        let go = |threads: usize, by_step: bool| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut e = make();
+                if by_step {
+                    for _ in 0..steps {
+                        e.step();
+                    }
+                } else {
+                    // Uneven pieces (a single step too) so that the pass boundaries move.
+                    let mut left = steps;
+                    for piece in [1, 7, 64].iter().cycle() {
+                        let k = (*piece).min(left);
+                        e.run(k);
+                        left -= k;
+                        if left == 0 {
+                            break;
+                        }
+                    }
+                }
+                snapshot(&e)
+            })
+        };
+        let a = go(1, true);
+        for (threads, by_step) in [(1, false), (2, false), (2, true)] {
+            let b = go(threads, by_step);
+            assert!(a.0 == b.0 && a.1 == b.1 && a.2 == b.2, "state differs");
+            assert!(a.3 == b.3, "contacts differ");
+            assert_eq!(a.4, b.4);
+            assert_eq!(a.5, b.5);
+            assert_eq!(a.6, b.6);
+        }
+        a
+    }
+
+    /// Without damping `run` fuses each second half kick with the next first half kick:
+    /// bit-identical to single steps, in open space (3000 monomers: parallel paths).
+    #[test]
+    fn fused_run_matches_single_steps_open() {
+        let m = Material::ice();
+        let c = m.constants().unwrap();
+        let make = || {
+            let (pos, vel) = crate::bench::random_aggregate(&m, 3000, 5, 0.3, 300.0).unwrap();
+            let n = pos.len();
+            let w = vec![DVec3::new(1.0, -2.0, 0.5) * (300.0 / c.r0_cm); n];
+            let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+            Engine::new(&m, pos, vel, w, vec![], cfg).unwrap()
+        };
+        let a = run_matches_steps(&make, 300);
+        assert!(a.6 > 1, "no rebuild during the run");
+    }
+
+    /// The same in a shrinking periodic box (wraps, image contacts, boundary work), for both
+    /// box motions.
+    #[test]
+    fn fused_run_matches_single_steps_periodic() {
+        let m = Material::silicate();
+        let c = m.constants().unwrap();
+        for motion in [BoxMotion::MovingImages, BoxMotion::Affine] {
+            let make = || {
+                let k = 14;
+                let a = 2.05 * c.r0_cm;
+                let mut rng = rand_pcg::Pcg64::seed_from_u64(4);
+                let mut u = || rng.random_range(-1.0..1.0);
+                let (mut pos, mut vel) = (Vec::new(), Vec::new());
+                for i in 0..k {
+                    for j in 0..k {
+                        for l in 0..k {
+                            let jit = DVec3::new(u(), u(), u()) * 0.02 * c.r0_cm;
+                            pos.push((DVec3::new(i as f64, j as f64, l as f64) + 0.5) * a + jit);
+                            vel.push(DVec3::new(u(), u(), u()) * 300.0);
+                        }
+                    }
+                }
+                let side = k as f64 * a;
+                let n = pos.len();
+                let cfg =
+                    EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: side });
+                let mut e = Engine::new(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
+                e.set_box_motion(motion).unwrap();
+                e.set_box_side(side, -2000.0).unwrap();
+                e
+            };
+            let a = run_matches_steps(&make, 300);
+            assert!(a.3.iter().any(|r| r.shift != [0; 3]), "no image contact");
+            assert!(a.4.boundary_work_erg != 0.0);
+        }
+    }
 
     /// The series quaternion agrees with glam's sin/cos construction to rounding.
     #[test]
