@@ -94,6 +94,8 @@ struct RawPebbles {
     relax_max_steps: Option<Spanned<i64>>,
     #[serde(default)]
     relax_kinetic_tolerance: Option<Spanned<f64>>,
+    #[serde(default)]
+    compression_box_motion: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -194,6 +196,9 @@ pub struct PebbleConfig {
     pub relax_max_steps: Option<u64>,
     /// Relaxation ends when E_kin / N < this x E_roll; `None`: aggregate-gen's default.
     pub relax_kinetic_tolerance: Option<f64>,
+    /// How the compression box moves the monomers (`affine`, aggregate-gen's default, or
+    /// `moving_images`); part of the config hash, so a sweep is never resumed with the other.
+    pub compression_box_motion: aggregate_gen::BoxMotion,
 }
 
 /// How each collision is run.
@@ -501,6 +506,21 @@ impl Validator<'_> {
                 &p.relax_kinetic_tolerance,
                 "pebbles.relax_kinetic_tolerance",
             )?,
+            compression_box_motion: match &p.compression_box_motion {
+                None => aggregate_gen::DEFAULT_BOX_MOTION,
+                Some(v) => match v.get_ref().as_str() {
+                    "affine" => aggregate_gen::BoxMotion::Affine,
+                    "moving_images" => aggregate_gen::BoxMotion::MovingImages,
+                    other => {
+                        return Err(self.err(
+                            v.span(),
+                            "pebbles.compression_box_motion",
+                            other,
+                            "\"affine\" or \"moving_images\"",
+                        ))
+                    }
+                },
+            },
         };
 
         let c = &raw.collision;
@@ -761,6 +781,35 @@ mod tests {
         let text = smoke_with("cell_monomers = ", "cell_monomers = 1000 # ");
         let e = src(&text).parse().unwrap_err().to_string();
         assert!(e.contains("power of two"), "{e}");
+    }
+
+    #[test]
+    fn box_motion_is_parsed_checked_and_hashed() {
+        let a = ConfigSource::locate("smoke").unwrap().parse().unwrap();
+        assert_eq!(
+            a.pebbles.compression_box_motion,
+            aggregate_gen::BoxMotion::Affine
+        );
+        let text = smoke_with(
+            "compression_box_motion = \"affine\"",
+            "compression_box_motion = \"moving_images\"",
+        );
+        let b = src(&text).parse().unwrap();
+        assert_eq!(
+            b.pebbles.compression_box_motion,
+            aggregate_gen::BoxMotion::MovingImages
+        );
+        // Different physics: a sweep must not resume across the two.
+        assert_ne!(a.numbers_hash(), b.numbers_hash());
+        let text = smoke_with(
+            "compression_box_motion = \"affine\"",
+            "compression_box_motion = \"sideways\"",
+        );
+        let e = src(&text).parse().unwrap_err().to_string();
+        assert!(
+            e.contains("compression_box_motion") && e.contains("sideways") && e.contains("affine"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -606,8 +606,8 @@ fn index_md(x: IndexInputs<'_>) -> String {
     }
     let _ = writeln!(
         s,
-        "Config hash `{}`, master seed {}, {}-monomer cells{}, compression rate C_v = {}, \
-         dt = {} t_c, k_n = {} in collisions, at most {} steps per collision. \
+        "Config hash `{}`, master seed {}, {}-monomer cells{}, compression rate C_v = {} \
+         ({:?} box), dt = {} t_c, k_n = {} in collisions, at most {} steps per collision. \
          The config is `../sweep.toml`; every point's files are under `../points/`.\n",
         cfg.numbers_hash(),
         cfg.master_seed,
@@ -618,6 +618,7 @@ fn index_md(x: IndexInputs<'_>) -> String {
             ""
         },
         cfg.pebbles.compression_strain_rate,
+        cfg.pebbles.compression_box_motion,
         cfg.collision.dt_over_tc,
         cfg.collision.k_n,
         cfg.collision.max_steps

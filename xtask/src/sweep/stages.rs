@@ -370,6 +370,7 @@ impl Stages for CrateStages {
         let agg = read_aggregate("compress", input)?;
         let mut p = aggregate_gen::CompressParams::new(phi_s);
         p.strain_rate = cfg.compression_strain_rate;
+        p.box_motion = cfg.compression_box_motion;
         if let Some(dt) = cfg.dt_over_tc {
             p.dt_over_tc = dt;
         }
