@@ -184,23 +184,7 @@ fn shrinking_box_ledger_balances_with_boundary_work() {
     let n = 64;
     let l = 9.0 * c.r0_cm;
     // A loose lattice of 4^3 monomers, slightly jittered, nearly touching across the faces.
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
-    let a = l / 4.0;
-    let mut pos = Vec::new();
-    for i in 0..4 {
-        for j in 0..4 {
-            for k in 0..4 {
-                let jit = DVec3::new(
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                    rng.random_range(-1.0..1.0),
-                );
-                pos.push(
-                    (DVec3::new(i as f64, j as f64, k as f64) + 0.5) * a + 0.01 * c.r0_cm * jit,
-                );
-            }
-        }
-    }
+    let pos = loose_lattice(&c, l, 3);
     let mut e = Engine::new(
         &m,
         pos,
