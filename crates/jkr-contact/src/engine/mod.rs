@@ -7,6 +7,13 @@
 //! list); all scalar reductions use fixed chunks summed in order. Results are therefore
 //! bit-identical for any number of rayon threads.
 //!
+//! Parallel passes (`par_pieces`): contiguous pieces split the way rayon splits a
+//! `par_chunks_mut` loop, except that a thread whose half is done waits for a stolen other
+//! half spinning (and helping with pending pieces) instead of asleep: each step has two or
+//! three such passes, and waking a sleeping thread took 40-100 us per pass on the
+//! development VM. Without damping, `run` fuses each second half kick with the next first
+//! half kick (two passes per step).
+//!
 //! Step loop without allocation except in a pair-list rebuild, which happens only when some
 //! monomer moved more than half the skin since the last build (the rebuild's merge and search
 //! buffers are released afterwards, halving the memory held between rebuilds).
@@ -16,6 +23,7 @@ mod neighbors;
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pub use config::{
     Boundary, BoxMotion, ContactRecord, EngineConfig, EngineError, DEFAULT_DT_OVER_TC,
@@ -780,24 +788,15 @@ impl Engine {
             }
             m
         };
-        if self.parallel_particles() {
-            self.pos
-                .par_chunks_mut(MONOMER_CHUNK)
-                .zip(self.vel.par_chunks_mut(MONOMER_CHUNK))
-                .zip(
-                    self.omega.par_chunks_mut(MONOMER_CHUNK).zip(
-                        self.load
-                            .par_chunks(MONOMER_CHUNK)
-                            .zip(self.scratch.par_chunks_mut(MONOMER_CHUNK)),
-                    ),
-                )
-                .map(body)
-                .reduce(|| 0.0, f64::max)
+        let (par, n) = (self.parallel_particles(), self.pos.len());
+        let data = (
+            (&mut self.pos[..], &mut self.vel[..]),
+            (&mut self.omega[..], (&self.load[..], &mut self.scratch[..])),
+        );
+        if par {
+            par_pieces(data, n, MONOMER_CHUNK, &|_, d| body(d), &f64::max)
         } else {
-            body((
-                (&mut self.pos[..], &mut self.vel[..]),
-                (&mut self.omega[..], (&self.load[..], &mut self.scratch[..])),
-            ))
+            body(data)
         }
     }
 
@@ -850,17 +849,15 @@ impl Engine {
                 update_pair(&ctx, q, out, damp);
             }
         };
-        if self.pairs.len() >= PAR_MIN_ITEMS {
-            self.pairs
-                .par_chunks_mut(PAIR_CHUNK)
-                .zip(self.pair_load.par_chunks_mut(PAIR_CHUNK))
-                .zip(self.pair_damping.par_chunks_mut(PAIR_CHUNK))
-                .for_each(pass);
+        let n = self.pairs.len();
+        let data = (
+            (&mut self.pairs[..], &mut self.pair_load[..]),
+            &mut self.pair_damping[..],
+        );
+        if n >= PAR_MIN_ITEMS {
+            par_pieces(data, n, PAIR_CHUNK, &|_, d| pass(d), &|(), ()| ());
         } else {
-            pass((
-                (&mut self.pairs[..], &mut self.pair_load[..]),
-                &mut self.pair_damping[..],
-            ));
+            pass(data);
         }
         if self.periodic && side_new != side_old {
             // d(KE + U)/dt = G dL/dt with G = dU/dL at fixed coordinates (`sum_boundary`),
@@ -882,8 +879,7 @@ impl Engine {
             &self.pair_damping,
             &self.pairs,
         );
-        let body2 = |(c, ((v, w), (l, s))): SecondHalfChunk| {
-            let k0 = c * MONOMER_CHUNK;
+        let body2 = |k0: usize, ((v, w), (l, s)): SecondHalfChunk| {
             for (k, ((v, w), (l, s))) in v
                 .iter_mut()
                 .zip(w.iter_mut())
@@ -901,25 +897,15 @@ impl Engine {
                 p.second_half(v, w, l, imp, ang, s);
             }
         };
-        if self.parallel_particles() {
-            self.vel
-                .par_chunks_mut(MONOMER_CHUNK)
-                .zip(self.omega.par_chunks_mut(MONOMER_CHUNK))
-                .zip(
-                    self.load
-                        .par_chunks_mut(MONOMER_CHUNK)
-                        .zip(self.scratch.par_chunks_mut(MONOMER_CHUNK)),
-                )
-                .enumerate()
-                .for_each(body2);
+        let (par, n) = (self.parallel_particles(), self.vel.len());
+        let data = (
+            (&mut self.vel[..], &mut self.omega[..]),
+            (&mut self.load[..], &mut self.scratch[..]),
+        );
+        if par {
+            par_pieces(data, n, MONOMER_CHUNK, &body2, &|(), ()| ());
         } else {
-            body2((
-                0,
-                (
-                    (&mut self.vel[..], &mut self.omega[..]),
-                    (&mut self.load[..], &mut self.scratch[..]),
-                ),
-            ));
+            body2(0, data);
         }
         if p.damping {
             let par = self.parallel_particles();
@@ -941,8 +927,7 @@ impl Engine {
             &self.pair_damping,
             &self.pairs,
         );
-        let body = |(c, ((x, v), (w, (l, s)))): FusedChunk| {
-            let k0 = c * MONOMER_CHUNK;
+        let body = |k0: usize, ((x, v), (w, (l, s))): FusedChunk| {
             let mut m = 0.0f64;
             for (k, ((x, v), (w, (l, s)))) in x
                 .iter_mut()
@@ -960,31 +945,18 @@ impl Engine {
             }
             m
         };
-        if self.parallel_particles() {
-            self.pos
-                .par_chunks_mut(MONOMER_CHUNK)
-                .zip(self.vel.par_chunks_mut(MONOMER_CHUNK))
-                .zip(
-                    self.omega.par_chunks_mut(MONOMER_CHUNK).zip(
-                        self.load
-                            .par_chunks_mut(MONOMER_CHUNK)
-                            .zip(self.scratch.par_chunks_mut(MONOMER_CHUNK)),
-                    ),
-                )
-                .enumerate()
-                .map(body)
-                .reduce(|| 0.0, f64::max)
+        let (par, n) = (self.parallel_particles(), self.pos.len());
+        let data = (
+            (&mut self.pos[..], &mut self.vel[..]),
+            (
+                &mut self.omega[..],
+                (&mut self.load[..], &mut self.scratch[..]),
+            ),
+        );
+        if par {
+            par_pieces(data, n, MONOMER_CHUNK, &body, &f64::max)
         } else {
-            body((
-                0,
-                (
-                    (&mut self.pos[..], &mut self.vel[..]),
-                    (
-                        &mut self.omega[..],
-                        (&mut self.load[..], &mut self.scratch[..]),
-                    ),
-                ),
-            ))
+            body(0, data)
         }
     }
 
@@ -1315,6 +1287,160 @@ fn shift_of(s: [i32; 3], side_cm: f64) -> DVec3 {
     DVec3::new(s[0] as f64, s[1] as f64, s[2] as f64) * side_cm
 }
 
+/// Data of a parallel loop that can be cut at an item index: slices and tuples of slices of
+/// the same length.
+trait Split: Sized + Send {
+    fn split_at(self, mid: usize) -> (Self, Self);
+}
+
+impl<T: Send> Split for &mut [T] {
+    #[inline]
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        self.split_at_mut(mid)
+    }
+}
+
+impl<T: Sync> Split for &[T] {
+    #[inline]
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        <[T]>::split_at(self, mid)
+    }
+}
+
+impl<A: Split, B: Split> Split for (A, B) {
+    #[inline]
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (a0, a1) = self.0.split_at(mid);
+        let (b0, b1) = self.1.split_at(mid);
+        ((a0, b0), (a1, b1))
+    }
+}
+
+/// How long the first half of a split waits for its stolen second half by spinning before
+/// it blocks in rayon (a stalled or descheduled thief on a busy machine).
+const SPIN_LIMIT: std::time::Duration = std::time::Duration::from_micros(500);
+
+/// Parallel loop over `data` (`len` items) cut at multiples of `chunk` items: `leaf(offset,
+/// piece)` runs on contiguous pieces (`offset` = index of the piece's first item) and the
+/// results are combined with `reduce` (which must not depend on how the items were cut:
+/// e.g. `max`, or `()`). Splitting is rayon's adaptive scheme (about one piece per thread,
+/// split further where work is stolen). The difference from `par_chunks_mut`: the thread
+/// that finished its half waits for a stolen other half by spinning (running other pending
+/// pieces through `rayon::yield_now`) instead of going to sleep; waking a sleeping thread
+/// costs 40-100 us on the development VM, at every end of a parallel pass.
+fn par_pieces<S, R>(
+    data: S,
+    len: usize,
+    chunk: usize,
+    leaf: &(impl Fn(usize, S) -> R + Sync),
+    reduce: &(impl Fn(R, R) -> R + Sync),
+) -> R
+where
+    S: Split,
+    R: Send,
+{
+    let threads = rayon::current_num_threads();
+    pieces_rec(
+        data,
+        0,
+        len.div_ceil(chunk),
+        chunk,
+        threads,
+        false,
+        threads,
+        leaf,
+        reduce,
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn pieces_rec<S, R>(
+    data: S,
+    offset: usize,
+    chunks: usize,
+    chunk: usize,
+    mut splits: usize,
+    migrated: bool,
+    threads: usize,
+    leaf: &(impl Fn(usize, S) -> R + Sync),
+    reduce: &(impl Fn(R, R) -> R + Sync),
+) -> R
+where
+    S: Split,
+    R: Send,
+{
+    let split = chunks > 1
+        && if migrated {
+            splits = threads.max(splits / 2);
+            true
+        } else if splits > 0 {
+            splits /= 2;
+            true
+        } else {
+            false
+        };
+    if !split {
+        return leaf(offset, data);
+    }
+    let mid = chunks / 2;
+    let (a, b) = data.split_at(mid * chunk);
+    let started = AtomicBool::new(false);
+    let done = AtomicBool::new(false);
+    let (ra, rb) = rayon::join_context(
+        |ctx| {
+            let r = pieces_rec(
+                a,
+                offset,
+                mid,
+                chunk,
+                splits,
+                ctx.migrated(),
+                threads,
+                leaf,
+                reduce,
+            );
+            // The other half was stolen and runs: wait for it awake (helping with pending
+            // pieces) rather than asleep inside join. Not started: join runs it here.
+            if started.load(Ordering::Acquire) {
+                let t0 = std::time::Instant::now();
+                let mut idle = 0u32;
+                while !done.load(Ordering::Acquire) {
+                    if let Some(rayon::Yield::Executed) = rayon::yield_now() {
+                        continue;
+                    }
+                    idle += 1;
+                    if idle % 64 == 0 {
+                        if t0.elapsed() > SPIN_LIMIT {
+                            break;
+                        }
+                        std::thread::yield_now();
+                    } else {
+                        std::hint::spin_loop();
+                    }
+                }
+            }
+            r
+        },
+        |ctx| {
+            started.store(true, Ordering::Release);
+            let r = pieces_rec(
+                b,
+                offset + mid * chunk,
+                chunks - mid,
+                chunk,
+                splits,
+                ctx.migrated(),
+                threads,
+                leaf,
+                reduce,
+            );
+            done.store(true, Ordering::Release);
+            r
+        },
+    );
+    reduce(ra, rb)
+}
+
 /// Deterministic sum: fixed chunks summed in order, whatever the thread count.
 fn det_sum<T: Sync>(
     items: &[T],
@@ -1368,21 +1494,15 @@ type FirstHalfChunk<'a> = (
 /// The zipped per-monomer chunks (with their chunk index) of the second half kick fused with
 /// the next step's first half kick.
 type FusedChunk<'a> = (
-    usize,
-    (
-        (&'a mut [DVec3], &'a mut [DVec3]),
-        (&'a mut [DVec3], (&'a mut [Load], &'a mut [Scratch])),
-    ),
+    (&'a mut [DVec3], &'a mut [DVec3]),
+    (&'a mut [DVec3], (&'a mut [Load], &'a mut [Scratch])),
 );
 
 /// The zipped per-monomer chunks (with their chunk index) of the fused accumulation and
 /// second half kick.
 type SecondHalfChunk<'a> = (
-    usize,
-    (
-        (&'a mut [DVec3], &'a mut [DVec3]),
-        (&'a mut [Load], &'a mut [Scratch]),
-    ),
+    (&'a mut [DVec3], &'a mut [DVec3]),
+    (&'a mut [Load], &'a mut [Scratch]),
 );
 
 /// Sum of one monomer's pair loads over its CSR entries `(pair << 1) | is_j`, in order, and
