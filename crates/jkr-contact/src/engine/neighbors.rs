@@ -4,8 +4,17 @@
 //! key array and binary search over it), so sparse aggregates in open space need memory
 //! only for occupied cells. Periodic boxes with fewer than three cells per side fall back to
 //! a direct search over all pairs and all 27 images.
+//!
+//! From 4096 particles the cell sort and the per-particle search run in parallel (blocks of
+//! particles concatenated in order): the same list as the serial search for any thread count.
 
 use glam::DVec3;
+use rayon::prelude::*;
+
+/// Particle count from which the search runs in parallel.
+const PAR_MIN_PARTICLES: usize = 4096;
+/// Particles per block of the parallel search.
+const SEARCH_BLOCK: usize = 1024;
 
 /// Key of a candidate pair: i < j, image cell of j seen from i.
 pub(crate) type PairKey = (u32, u32, [i32; 3]);
@@ -34,6 +43,18 @@ impl NeighborSearch {
         side_cm: Option<f64>,
         cutoff_cm: f64,
         out: &mut Vec<PairKey>,
+    ) {
+        self.find_pairs_from(pos, side_cm, cutoff_cm, out, PAR_MIN_PARTICLES);
+    }
+
+    /// [`Self::find_pairs`], parallel from `par_min` particles.
+    fn find_pairs_from(
+        &mut self,
+        pos: &[DVec3],
+        side_cm: Option<f64>,
+        cutoff_cm: f64,
+        out: &mut Vec<PairKey>,
+        par_min: usize,
     ) {
         out.clear();
         let n = pos.len();
@@ -78,48 +99,76 @@ impl NeighborSearch {
             self.coords.push(c);
             self.cells.push((key(c), k as u32));
         }
-        self.cells.sort_unstable();
+        // (key, index) pairs are unique: the parallel sort gives the serial order.
+        if n >= par_min {
+            self.cells.par_sort_unstable();
+        } else {
+            self.cells.sort_unstable();
+        }
         let periodic = side_cm.is_some();
         let l = side_cm.unwrap_or(0.0);
-        for i in 0..n {
-            let start = out.len();
-            let ci = self.coords[i];
-            for dz in -1..=1i64 {
-                for dy in -1..=1i64 {
-                    for dx in -1..=1i64 {
-                        let mut c = [ci[0] + dx, ci[1] + dy, ci[2] + dz];
-                        let mut shift = [0i32; 3];
-                        let mut outside = false;
-                        for a in 0..3 {
-                            if periodic {
-                                shift[a] = c[a].div_euclid(dims[a]) as i32;
-                                c[a] = c[a].rem_euclid(dims[a]);
-                            } else if c[a] < 0 || c[a] >= dims[a] {
-                                outside = true;
+        let (cells, coords) = (&self.cells, &self.coords);
+        // The pairs of particles i in `range`, in (i, j, shift) order, appended to `out`.
+        let search = |range: std::ops::Range<usize>, out: &mut Vec<PairKey>| {
+            for i in range {
+                let start = out.len();
+                let ci = coords[i];
+                for dz in -1..=1i64 {
+                    for dy in -1..=1i64 {
+                        for dx in -1..=1i64 {
+                            let mut c = [ci[0] + dx, ci[1] + dy, ci[2] + dz];
+                            let mut shift = [0i32; 3];
+                            let mut outside = false;
+                            for a in 0..3 {
+                                if periodic {
+                                    shift[a] = c[a].div_euclid(dims[a]) as i32;
+                                    c[a] = c[a].rem_euclid(dims[a]);
+                                } else if c[a] < 0 || c[a] >= dims[a] {
+                                    outside = true;
+                                }
                             }
-                        }
-                        if outside {
-                            continue;
-                        }
-                        let k = key(c);
-                        let lo = self.cells.partition_point(|e| e.0 < k);
-                        let sh = DVec3::new(shift[0] as f64, shift[1] as f64, shift[2] as f64) * l;
-                        for &(kk, j) in &self.cells[lo..] {
-                            if kk != k {
-                                break;
-                            }
-                            if (j as usize) <= i {
+                            if outside {
                                 continue;
                             }
-                            let r = pos[j as usize] + sh - pos[i];
-                            if r.length_squared() < cut2 {
-                                out.push((i as u32, j, shift));
+                            let k = key(c);
+                            let lo = cells.partition_point(|e| e.0 < k);
+                            let sh =
+                                DVec3::new(shift[0] as f64, shift[1] as f64, shift[2] as f64) * l;
+                            for &(kk, j) in &cells[lo..] {
+                                if kk != k {
+                                    break;
+                                }
+                                if (j as usize) <= i {
+                                    continue;
+                                }
+                                let r = pos[j as usize] + sh - pos[i];
+                                if r.length_squared() < cut2 {
+                                    out.push((i as u32, j, shift));
+                                }
                             }
                         }
                     }
                 }
+                out[start..].sort_unstable();
             }
-            out[start..].sort_unstable();
+        };
+        if n >= par_min {
+            // Blocks of particles searched in parallel and concatenated in block order: the
+            // same list as the serial search.
+            let blocks: Vec<Vec<PairKey>> = (0..n.div_ceil(SEARCH_BLOCK))
+                .into_par_iter()
+                .map(|b| {
+                    let mut v = Vec::new();
+                    search(b * SEARCH_BLOCK..((b + 1) * SEARCH_BLOCK).min(n), &mut v);
+                    v
+                })
+                .collect();
+            out.reserve(blocks.iter().map(Vec::len).sum());
+            for b in blocks {
+                out.extend_from_slice(&b);
+            }
+        } else {
+            search(0..n, out);
         }
     }
 }
@@ -174,5 +223,32 @@ mod tests {
         brute_force_periodic(&pos, 10.0, 1.3 * 1.3, &mut want);
         assert_eq!(out, want);
         assert!(out.iter().any(|p| p.2 != [0; 3]));
+    }
+
+    /// From `par_min` particles the search runs in parallel blocks: the same sorted list as
+    /// the serial search, on 1 and 2 threads, open and periodic.
+    #[test]
+    fn parallel_search_matches_serial() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(8);
+        let pos: Vec<DVec3> = (0..3000)
+            .map(|_| DVec3::new(rng.random(), rng.random(), rng.random()) * 30.0)
+            .collect();
+        for side in [None, Some(30.0)] {
+            let mut want = Vec::new();
+            NeighborSearch::default().find_pairs_from(&pos, side, 1.3, &mut want, usize::MAX);
+            assert!(want.len() > 1000);
+            assert_eq!(side.is_some(), want.iter().any(|p| p.2 != [0; 3]));
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let mut out = Vec::new();
+                pool.install(|| {
+                    NeighborSearch::default().find_pairs_from(&pos, side, 1.3, &mut out, 0)
+                });
+                assert_eq!(out, want);
+            }
+        }
     }
 }
