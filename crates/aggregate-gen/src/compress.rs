@@ -32,11 +32,13 @@ pub const PHI_MAX: f64 = std::f64::consts::SQRT_2 * PI / 6.0;
 
 /// Default dimensionless strain rate C_v (calibration in docs/validation.md, aggregate-gen).
 ///
-/// Calibrated with N = 1024 for both box motions and checked at N = 16384 with the default
-/// affine motion ([`DEFAULT_BOX_MOTION`]). With moving images the material closes in across
-/// the faces at C_v L / t_c, which grows with the box, so at N = 16384 this rate over-compacts
-/// (measured; see the docs): moving images need C_v scaled down about as N^(-1/3) or slower.
-pub const DEFAULT_STRAIN_RATE: f64 = 1e-4;
+/// The fastest measured rate whose P(phi) stays within a factor 1.5 of the slowest measured
+/// rate (3e-5) in every bin of 0.1 <= phi <= 0.4, with the default affine motion
+/// ([`DEFAULT_BOX_MOTION`]), at both N = 1024 and N = 16384: 1e-4 passes at N = 1024 but is
+/// 1.6x off at phi = 0.10-0.15 for N = 16384; 5e-5 stays within 1.2x at both sizes. With
+/// moving images the material closes in across the faces at C_v L / t_c, which grows with the
+/// box, so large cells need far slower rates (measured; see the docs).
+pub const DEFAULT_STRAIN_RATE: f64 = 5e-5;
 
 /// Default box motion of [`compress`]: affine (physics.md 3.1 option B). It reproduces the
 /// moving-image P(phi) at the slowest calibrated rate (N = 1024) and, unlike moving images, its
