@@ -181,19 +181,10 @@ fn periodic_wrap_keeps_contacts_and_energy() {
 fn shrinking_box_ledger_balances_with_boundary_work() {
     let m = Material::ice();
     let c = m.constants().unwrap();
-    let n = 64;
     let l = 9.0 * c.r0_cm;
     // A loose lattice of 4^3 monomers, slightly jittered, nearly touching across the faces.
     let pos = loose_lattice(&c, l, 3);
-    let mut e = Engine::new(
-        &m,
-        pos,
-        vec![DVec3::ZERO; n],
-        vec![DVec3::ZERO; n],
-        vec![],
-        EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
-    )
-    .unwrap();
+    let mut e = periodic_at_rest(&m, pos, l);
     let l0 = e.ledger();
     // Shrink at dL/dt = -0.5 m/s by 0.3 r0: only the images move (option A), so the 48
     // monomers on three faces touch their images. Measured: ledger error 6e-6 at the end,
@@ -220,6 +211,22 @@ fn shrinking_box_ledger_balances_with_boundary_work() {
     e.set_box_side(e.box_side_cm().unwrap(), 0.0).unwrap();
     e.run(1000);
     assert!(e.virial_pressure_dyn_cm2().unwrap().is_finite());
+}
+
+/// An undamped engine of monomers at rest in a periodic box of side `l`, default time step.
+fn periodic_at_rest(m: &Material, pos: Vec<DVec3>, l: f64) -> Engine {
+    let c = m.constants().unwrap();
+    let n = pos.len();
+    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
+    Engine::new(
+        m,
+        pos,
+        vec![DVec3::ZERO; n],
+        vec![DVec3::ZERO; n],
+        vec![],
+        cfg,
+    )
+    .unwrap()
 }
 
 /// A jittered, non-touching 4^3 lattice (spacing L/4) in a periodic box of side `l`.
@@ -253,18 +260,8 @@ fn affine_box_keeps_fractional_coordinates() {
     let c = m.constants().unwrap();
     let l = 40.0 * c.r0_cm; // spacing 10 r0: no contact before L shrinks by 80 %
     let pos = loose_lattice(&c, l, 5);
-    let n = pos.len();
     let frac0: Vec<DVec3> = pos.iter().map(|x| *x / l).collect();
-    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
-    let mut e = Engine::new(
-        &m,
-        pos,
-        vec![DVec3::ZERO; n],
-        vec![DVec3::ZERO; n],
-        vec![],
-        cfg,
-    )
-    .unwrap();
+    let mut e = periodic_at_rest(&m, pos, l);
     e.set_box_motion(BoxMotion::Affine).unwrap();
     // Shrink by ~10 % at 1000 cm/s.
     let steps = 2000;
@@ -310,17 +307,7 @@ fn affine_shrinking_box_ledger_balances() {
     let c = m.constants().unwrap();
     let l = 9.0 * c.r0_cm; // spacing 2.25 r0: contact after L shrinks by 11 %
     let pos = loose_lattice(&c, l, 3);
-    let n = pos.len();
-    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
-    let mut e = Engine::new(
-        &m,
-        pos,
-        vec![DVec3::ZERO; n],
-        vec![DVec3::ZERO; n],
-        vec![],
-        cfg,
-    )
-    .unwrap();
+    let mut e = periodic_at_rest(&m, pos, l);
     e.set_box_motion(BoxMotion::Affine).unwrap();
     let l0 = e.ledger();
     // 13 % at 50 cm/s: every one of the 3 n = 192 lattice bonds closes.
