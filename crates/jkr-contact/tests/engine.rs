@@ -37,6 +37,15 @@ fn cluster(m: &Material, n: usize, seed: u64, v_cm_s: f64, k_n: f64) -> Engine {
     .unwrap()
 }
 
+/// Runs `f` on a rayon pool of `threads` threads (the thread-count determinism tests).
+fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 fn momentum(e: &Engine) -> DVec3 {
     e.velocities().iter().copied().sum::<DVec3>() * e.constants().m0_g
 }
@@ -47,11 +56,7 @@ fn momentum(e: &Engine) -> DVec3 {
 fn one_and_two_threads_are_bit_identical() {
     let m = Material::ice();
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        with_threads(threads, || {
             let mut e = cluster(&m, 3000, 11, 300.0, 0.1);
             e.run(300);
             (
@@ -580,11 +585,7 @@ fn periodic_threads_are_bit_identical(motion: BoxMotion) {
     let c = m.constants().unwrap();
     let (pos, vel, l) = lattice_gas(&m, 4, 300.0);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        with_threads(threads, || {
             let n = pos.len();
             let cfg = EngineConfig::with_default_dt(&c, 0.1, Boundary::Periodic { side_cm: l });
             let mut e = Engine::new(
@@ -665,11 +666,7 @@ fn periodic_restart_is_bit_identical() {
 fn large_aggregate_long_run_threads_and_ledger() {
     let m = Material::ice();
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        with_threads(threads, || {
             let mut e = cluster(&m, 16_000, 1, 100.0, 0.0);
             let l0 = e.ledger();
             e.run(2000);
