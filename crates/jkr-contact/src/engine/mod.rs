@@ -1105,8 +1105,9 @@ impl Engine {
     /// Sets the periodic box side and its rate of change dL/dt; the side then evolves
     /// linearly, L += rate dt per step, until set again. With [`BoxMotion::MovingImages`]
     /// the images move with v_j + n dL/dt (physics.md §3.1 option A); with
-    /// [`BoxMotion::Affine`] the coordinates scale with the box (option B, also for a jump). A jump of the side (side_cm != current side) is allowed;
-    /// its work is booked to first order as sum F_i.n (L_new - L_old). Prefer calling with the
+    /// [`BoxMotion::Affine`] the coordinates scale with the box (option B, also for a jump).
+    /// A jump of the side (side_cm != current side) is allowed; its work is booked to first
+    /// order as G (L_new - L_old), G = dU/dL at fixed coordinates. Prefer calling with the
     /// current side and a new rate. The side stops shrinking at 2 (2 r0 + skin).
     pub fn set_box_side(&mut self, side_cm: f64, rate_cm_s: f64) -> Result<(), EngineError> {
         if !self.periodic {
@@ -1127,20 +1128,18 @@ impl Engine {
             self.boundary_sum = self.sum_boundary();
         }
         self.rate_cm_s = rate_cm_s;
-        if side_cm != self.side_cm && self.box_motion == BoxMotion::Affine {
-            // Affine jump: every coordinate scales with the box, nothing wraps.
-            self.boundary_work_erg += self.boundary_sum * (side_cm - self.side_cm);
+        if side_cm == self.side_cm {
+            return Ok(());
+        }
+        self.boundary_work_erg += self.boundary_sum * (side_cm - self.side_cm);
+        if self.box_motion == BoxMotion::Affine {
+            // Every coordinate scales with the box, nothing wraps.
             let scale = side_cm / self.side_cm;
             let top = side_cm * (1.0 - f64::EPSILON);
             for x in &mut self.pos {
                 *x = (*x * scale).clamp(DVec3::ZERO, DVec3::splat(top));
             }
-            self.side_cm = side_cm;
-            self.rebuild_pair_list();
-            self.evaluate_initial_loads();
-        } else if side_cm != self.side_cm {
-            self.boundary_work_erg += self.boundary_sum * (side_cm - self.side_cm);
-            self.side_cm = side_cm;
+        } else {
             // Keep positions in [0, L): wrap (velocity shifted to the image's, KE change booked
             // as boundary work) and re-express the pair shifts.
             for (x, (v, s)) in self
@@ -1168,9 +1167,10 @@ impl Engine {
                     q.shift[a] += wi[a] as i32 - wj[a] as i32;
                 }
             }
-            self.rebuild_pair_list();
-            self.evaluate_initial_loads();
         }
+        self.side_cm = side_cm;
+        self.rebuild_pair_list();
+        self.evaluate_initial_loads();
         Ok(())
     }
 
@@ -1491,8 +1491,8 @@ type FirstHalfChunk<'a> = (
     (&'a mut [DVec3], (&'a [Load], &'a mut [Scratch])),
 );
 
-/// The zipped per-monomer chunks (with their chunk index) of the second half kick fused with
-/// the next step's first half kick.
+/// The zipped per-monomer slices of the second half kick fused with the next step's first
+/// half kick.
 type FusedChunk<'a> = (
     (&'a mut [DVec3], &'a mut [DVec3]),
     (&'a mut [DVec3], (&'a mut [Load], &'a mut [Scratch])),
