@@ -84,10 +84,11 @@ enum Command {
     },
 }
 
-/// `--box-motion` values.
+/// `--box-motion` values (the sweep config spells the same two `affine`, `moving_images`).
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 enum BoxMotionArg {
-    Images,
+    #[value(alias = "moving_images")]
+    MovingImages,
     Affine,
 }
 
@@ -123,8 +124,8 @@ struct CompressArgs {
     max_face_speed_cm_s: Option<f64>,
     /// How the box moves the monomers: `affine` (every coordinate rescaled with the box,
     /// physics.md 3.1 option B; neighbours approach at C_v r / t_c whatever the box size) or
-    /// `images` (moving images, option A; the material closes in across the faces at
-    /// C_v L / t_c, which over-compacts large cells at the default rate).
+    /// `moving-images` (option A; the material closes in across the faces at
+    /// C_v L / t_c, which over-compacted 16384-monomer cells at C_v = 1e-4).
     #[arg(long, value_enum, default_value_t = BoxMotionArg::Affine)]
     box_motion: BoxMotionArg,
     /// Skip the final relaxation at fixed box.
@@ -343,7 +344,7 @@ fn compress_cmd(args: CompressArgs, progress: &mut CliProgress) -> Result<(), Ag
     params.max_steps = args.max_steps;
     params.max_face_speed_cm_s = args.max_face_speed_cm_s;
     params.box_motion = match args.box_motion {
-        BoxMotionArg::Images => BoxMotion::MovingImages,
+        BoxMotionArg::MovingImages => BoxMotion::MovingImages,
         BoxMotionArg::Affine => BoxMotion::Affine,
     };
     params.relax = (!args.no_relax).then(|| RelaxParams {

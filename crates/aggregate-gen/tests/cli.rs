@@ -193,6 +193,24 @@ fn bad_input_fails_cleanly() {
         dir,
     );
     assert!(e.contains("above the current filling factor"), "{e}");
+    let e = fails(
+        &[
+            "compress",
+            "--input",
+            "b.json",
+            "--phi",
+            "0.1",
+            "--box-motion",
+            "sideways",
+            "--out",
+            "c.json",
+        ],
+        dir,
+    );
+    assert!(
+        e.contains("sideways") && e.contains("moving-images") && e.contains("affine"),
+        "{e}"
+    );
     let e = fails(&["carve", "--input", "b.json", "--out", "s.json"], dir);
     assert!(e.contains("periodic"), "{e}");
 
