@@ -60,20 +60,35 @@ const Y_FIT: [f64; 9] = [
 /// steps (no data-dependent iteration count, still a pure function of d). Elsewhere the
 /// monotone Newton iteration below.
 #[inline(always)]
-fn contact_radius_sqrt(d: f64) -> f64 {
-    if (FAST_D_LO..=FAST_D_HI).contains(&d) {
-        let t = (d - 0.5 * (FAST_D_LO + FAST_D_HI)) * (2.0 / (FAST_D_HI - FAST_D_LO));
-        let mut y = Y_FIT[8];
-        for k in (0..8).rev() {
-            y = y * t + Y_FIT[k];
-        }
-        for _ in 0..2 {
-            let y3 = y * y * y;
-            y -= (3.0 * y3 * y - 2.0 * y - d) / (12.0 * y3 - 2.0);
-        }
-        return y;
+pub(crate) fn contact_radius_sqrt(d: f64) -> f64 {
+    if in_fast_range(d) {
+        return contact_radius_sqrt_fast(d);
     }
     contact_radius_sqrt_iterative(d)
+}
+
+/// True where [`contact_radius_sqrt_fast`] is the inversion (FAST_D_LO <= d <= FAST_D_HI).
+#[inline(always)]
+pub(crate) fn in_fast_range(d: f64) -> bool {
+    (FAST_D_LO..=FAST_D_HI).contains(&d)
+}
+
+/// The fast path of [`contact_radius_sqrt`] without its range test: branch-free, so the
+/// engine's pair pass evaluates it for a block of contacts at once (their dependency chains
+/// of ~20 multiply-adds and two divisions overlap) and falls back where
+/// [`in_fast_range`] is false.
+#[inline(always)]
+pub(crate) fn contact_radius_sqrt_fast(d: f64) -> f64 {
+    let t = (d - 0.5 * (FAST_D_LO + FAST_D_HI)) * (2.0 / (FAST_D_HI - FAST_D_LO));
+    let mut y = Y_FIT[8];
+    for k in (0..8).rev() {
+        y = y * t + Y_FIT[k];
+    }
+    for _ in 0..2 {
+        let y3 = y * y * y;
+        y -= (3.0 * y3 * y - 2.0 * y - d) / (12.0 * y3 - 2.0);
+    }
+    y
 }
 
 /// The monotone Newton iteration of [`contact_radius_ratio`] (any d).
@@ -118,11 +133,17 @@ pub struct NormalForce {
 #[inline(always)]
 pub fn normal_force(c: &MaterialConstants, delta_cm: f64) -> NormalForce {
     let y = contact_radius_sqrt(delta_cm / c.delta_0_cm);
-    let y3 = y * y * y;
     NormalForce {
         a_over_a0: y * y,
-        force_dyn: 4.0 * c.f_c_dyn * y3 * (y3 - 1.0),
+        force_dyn: force_from_sqrt_ratio_dyn(c, y),
     }
+}
+
+/// F = 4 F_c (x^3 - x^(3/2)) from y = sqrt(x) (physics.md §1.2).
+#[inline(always)]
+pub(crate) fn force_from_sqrt_ratio_dyn(c: &MaterialConstants, y: f64) -> f64 {
+    let y3 = y * y * y;
+    4.0 * c.f_c_dyn * y3 * (y3 - 1.0)
 }
 
 /// Stored normal energy at contact radius ratio `x`, relative to the contact at creation
@@ -246,7 +267,7 @@ impl ContactState {
 
 /// The sliding and rolling displacements of a contact and r0 (n_i - n_j).e, shared by the
 /// plastic-correction tests and the loads of the engine's pair pass.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct SpringParts {
     ue: f64,
     zeta: DVec3,

@@ -43,6 +43,8 @@ const PAR_MIN_LEN: usize = 512;
 const MONOMER_CHUNK: usize = 512;
 /// Pairs per task of the pair pass.
 const PAIR_CHUNK: usize = 256;
+/// Pairs per block of the staged pair update (`update_pair_block`); divides `PAIR_CHUNK`.
+const PAIR_BLOCK: usize = 8;
 /// Fixed chunk of the deterministic sums.
 const SUM_CHUNK: usize = 2048;
 /// Skin of the pair list in units of r0 (at least 4 delta_c, see `Engine::new`).
@@ -75,7 +77,7 @@ impl Pair {
 
 /// Forces of one pair at the last evaluation.
 ///
-/// Make/break timing correction (see `update_pair`): `event_k` = tau - dt/2 is nonzero in the
+/// Make/break timing correction (see `update_pair_block`): `event_k` = tau - dt/2 is nonzero in the
 /// step that made or broke the contact. Made (the pair has a contact): the loads are the
 /// contact's and i gets the extra impulse k (force_i + damping_i) (j its negative). Broken
 /// (no contact): the entry carries the last loads of the contact, which exert no force any
@@ -460,17 +462,7 @@ impl Engine {
                     let inv_d = 1.0 / d;
                     let e = r * inv_d;
                     let (i, j) = (p.i as usize, p.j as usize);
-                    let load = evaluate(
-                        &ctx,
-                        i,
-                        j,
-                        p.shift,
-                        &st,
-                        e,
-                        d,
-                        inv_d,
-                        &st.spring_parts(ctx.c, e),
-                    );
+                    let load = evaluate(ctx.c, &st, e, d, inv_d, &st.spring_parts(ctx.c, e));
                     (load, damping_force(&ctx, i, j, p.shift, e))
                 }
                 None => (PairLoad::default(), DVec3::ZERO),
@@ -845,8 +837,12 @@ impl Engine {
             damping_g_s: self.damping_g_s,
         };
         let pass = |((qs, outs), damps): ((&mut [Pair], &mut [PairLoad]), &mut [DVec3])| {
-            for ((q, out), damp) in qs.iter_mut().zip(outs.iter_mut()).zip(damps.iter_mut()) {
-                update_pair(&ctx, q, out, damp);
+            for ((q, out), damp) in qs
+                .chunks_mut(PAIR_BLOCK)
+                .zip(outs.chunks_mut(PAIR_BLOCK))
+                .zip(damps.chunks_mut(PAIR_BLOCK))
+            {
+                update_pair_block(&ctx, q, out, damp);
             }
         };
         let n = self.pairs.len();
@@ -1651,7 +1647,15 @@ impl KickDrift {
     }
 }
 
-/// One pair in one step: make/break, pointer rotation, twist, plastic corrections, loads.
+/// Pairs in one step, a block of at most [`PAIR_BLOCK`]: make/break, pointer rotation, twist,
+/// plastic corrections, loads.
+///
+/// The work runs in stages over the block (separations; distances; per-pair state; JKR
+/// inversion; loads) instead of pair by pair: each pair's arithmetic is unchanged (the
+/// results are bit-identical), but the long dependency chains of one pair (square root and
+/// division of the distance, the a(delta) polynomial and Newton divisions) are independent
+/// across the block, so they overlap in the out-of-order core and the branch-free stages
+/// vectorise.
 ///
 /// Make/break timing correction. The JKR force jumps at creation (0 -> -8/9 F_c) and at
 /// breaking (-5/9 F_c -> 0). Velocity Verlet applies a force for half a step on either side
@@ -1662,57 +1666,105 @@ impl KickDrift {
 /// for tau = delta/u of the step at creation and for tau = dt + (delta + delta_c)/u_sep at
 /// breaking, so an extra impulse F (tau - dt/2) is added in the second half kick.
 #[inline(always)]
-fn update_pair(ctx: &PairCtx, q: &mut Pair, out: &mut PairLoad, damp: &mut DVec3) {
+fn update_pair_block(ctx: &PairCtx, qs: &mut [Pair], outs: &mut [PairLoad], damps: &mut [DVec3]) {
+    const B: usize = PAIR_BLOCK;
+    let n = qs.len();
+    debug_assert!(n <= B && outs.len() == n && damps.len() == n);
     let c = ctx.c;
-    let r = separation_of(ctx, q);
-    let d2 = r.length_squared();
     let two_r0 = 2.0 * c.r0_cm;
-    let Pair {
-        i,
-        j,
-        shift,
-        contact,
-        dissipated_erg,
-    } = q;
-    let (i, j, shift) = (*i as usize, *j as usize, *shift);
-    let Some(st) = contact.as_mut() else {
-        // Contact creation at delta >= 0 (physics.md §1.2).
-        if d2 > two_r0 * two_r0 {
-            *out = PairLoad::default();
-            if ctx.damping_g_s > 0.0 {
-                *damp = DVec3::ZERO;
+    let mut r = [DVec3::ZERO; B];
+    // Padding lanes get harmless values (d = 1, delta/delta_0 = 1); their results are unused.
+    let mut d2 = [1.0f64; B];
+    // All per-monomer reads of the block first: their cache misses (j is anywhere) overlap.
+    let mut rot = [(DQuat::IDENTITY, DQuat::IDENTITY); B];
+    let mut dw = [DVec3::ZERO; B];
+    for k in 0..n {
+        let (i, j) = (qs[k].i as usize, qs[k].j as usize);
+        r[k] = separation_of(ctx, &qs[k]);
+        d2[k] = r[k].length_squared();
+        rot[k] = (ctx.scratch[i].rot, ctx.scratch[j].rot);
+        dw[k] = ctx.omega[i] - ctx.omega[j];
+    }
+    let mut d = [0.0f64; B];
+    let mut inv_d = [0.0f64; B];
+    for k in 0..B {
+        d[k] = d2[k].sqrt();
+        inv_d[k] = 1.0 / d[k];
+    }
+    let mut live = [false; B];
+    let mut e = [DVec3::ZERO; B];
+    let mut dn = [1.0f64; B];
+    let mut parts = [pair::SpringParts::default(); B];
+    for k in 0..n {
+        let q = &mut qs[k];
+        let Pair {
+            i,
+            j,
+            contact,
+            dissipated_erg,
+            ..
+        } = q;
+        let _ = (i, j);
+        let Some(st) = contact.as_mut() else {
+            // Contact creation at delta >= 0 (physics.md §1.2).
+            if d2[k] > two_r0 * two_r0 {
+                outs[k] = PairLoad::default();
+                if ctx.damping_g_s > 0.0 {
+                    damps[k] = DVec3::ZERO;
+                }
+            } else {
+                make_contact(ctx, q, r[k], d2[k], &mut outs[k], &mut damps[k]);
             }
-        } else {
-            make_contact(ctx, q, r, d2, out, damp);
+            continue;
+        };
+        let ek = r[k] * inv_d[k];
+        if two_r0 - d[k] < -c.delta_c_cm {
+            break_contact(ctx, q, ek, d[k], &mut outs[k], &mut damps[k]);
+            continue;
         }
-        return;
-    };
-    let d = d2.sqrt();
-    let inv_d = 1.0 / d;
-    let e = r * inv_d;
-    if two_r0 - d < -c.delta_c_cm {
-        break_contact(ctx, q, e, d, out, damp);
-        return;
+        // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
+        st.n_i = rotate_pointer(rot[k].0, st.n_i);
+        st.n_j = rotate_pointer(rot[k].1, st.n_j);
+        // d(phi_t)/dt = (omega_i - omega_j) . e, with the mid-step angular velocities.
+        st.twist_rad += ctx.dt_s * dw[k].dot(ek);
+        let (p, diss) = st.correct(c, ek);
+        if let Some(diss) = diss {
+            dissipated_erg[D_ROLL] += diss.rolling_erg;
+            dissipated_erg[D_SLIDE] += diss.sliding_erg;
+            dissipated_erg[D_TWIST] += diss.twisting_erg;
+        }
+        parts[k] = p;
+        e[k] = ek;
+        dn[k] = (two_r0 - d[k]) / c.delta_0_cm;
+        live[k] = true;
     }
-    // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
-    st.n_i = rotate_pointer(ctx.scratch[i].rot, st.n_i);
-    st.n_j = rotate_pointer(ctx.scratch[j].rot, st.n_j);
-    // d(phi_t)/dt = (omega_i - omega_j) . e, with the mid-step angular velocities.
-    st.twist_rad += ctx.dt_s * (ctx.omega[i] - ctx.omega[j]).dot(e);
-    let (parts, diss) = st.correct(c, e);
-    if let Some(diss) = diss {
-        dissipated_erg[D_ROLL] += diss.rolling_erg;
-        dissipated_erg[D_SLIDE] += diss.sliding_erg;
-        dissipated_erg[D_TWIST] += diss.twisting_erg;
+    // JKR inversion (the fast path, branch-free) for the whole block.
+    let mut y = [0.0f64; B];
+    for k in 0..B {
+        y[k] = pair::contact_radius_sqrt_fast(dn[k]);
     }
-    *out = evaluate(ctx, i, j, shift, st, e, d, inv_d, &parts);
-    if ctx.damping_g_s > 0.0 {
-        *damp = damping_force(ctx, i, j, shift, e);
+    for k in 0..n {
+        if !live[k] {
+            continue;
+        }
+        let yk = if pair::in_fast_range(dn[k]) {
+            y[k]
+        } else {
+            pair::contact_radius_sqrt(dn[k])
+        };
+        let f_n = pair::force_from_sqrt_ratio_dyn(c, yk);
+        let Some(st) = &qs[k].contact else {
+            continue;
+        };
+        outs[k] = contact_loads(c, st, e[k], inv_d[k], f_n, &parts[k]);
+        if ctx.damping_g_s > 0.0 {
+            damps[k] = damping_force(ctx, qs[k].i as usize, qs[k].j as usize, qs[k].shift, e[k]);
+        }
     }
 }
 
 /// Creation of the contact of pair `q` at separation `r` (|r|^2 = d2 <= (2 r0)^2), with the
-/// creation-time correction (see `update_pair`).
+/// creation-time correction (see `update_pair_block`).
 #[cold]
 #[inline(never)]
 fn make_contact(
@@ -1730,7 +1782,7 @@ fn make_contact(
     let e = r * inv_d;
     let st = ContactState::fresh(e);
     q.contact = Some(st);
-    let mut load = evaluate(ctx, i, j, q.shift, &st, e, d, inv_d, &st.spring_parts(c, e));
+    let mut load = evaluate(c, &st, e, d, inv_d, &st.spring_parts(c, e));
     *damp = damping_force(ctx, i, j, q.shift, e);
     // Approach speed over the step (the drift used the mid-step velocities).
     let u = (ctx.vel[i] - ctx.vel[j] - shift_of(q.shift, ctx.rate_cm_s)).dot(e);
@@ -1744,7 +1796,7 @@ fn make_contact(
 }
 
 /// Breaking of the contact of pair `q` (distance `d` along `e`), with the break-time
-/// correction from the last loads `*out` (see `update_pair`).
+/// correction from the last loads `*out` (see `update_pair_block`).
 #[cold]
 #[inline(never)]
 fn break_contact(
@@ -1821,24 +1873,31 @@ fn damping_force(ctx: &PairCtx, i: usize, j: usize, shift: [i32; 3], e: DVec3) -
 /// Loads of a contact (pure function of the state), from its distance `d`, `inv_d = 1/d`,
 /// the unit vector `e` and the spring parts of its state.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn evaluate(
-    ctx: &PairCtx,
-    i: usize,
-    j: usize,
-    shift: [i32; 3],
+    c: &MaterialConstants,
     st: &ContactState,
     e: DVec3,
     d: f64,
     inv_d: f64,
     parts: &pair::SpringParts,
 ) -> PairLoad {
-    let c = ctx.c;
     let nf = pair::normal_force(c, 2.0 * c.r0_cm - d);
+    contact_loads(c, st, e, inv_d, nf.force_dyn, parts)
+}
+
+/// [`evaluate`] with the JKR normal force `f_n_dyn` (> 0 repulsive) already known.
+#[inline(always)]
+fn contact_loads(
+    c: &MaterialConstants,
+    st: &ContactState,
+    e: DVec3,
+    inv_d: f64,
+    f_n_dyn: f64,
+    parts: &pair::SpringParts,
+) -> PairLoad {
     let t = st.loads_from_parts(c, e, inv_d, parts);
-    let _ = (i, j, shift);
     // F_n > 0 is repulsive: pushes i away from j, along -e.
-    let force_i = t.force_i_dyn - nf.force_dyn * e;
+    let force_i = t.force_i_dyn - f_n_dyn * e;
     PairLoad {
         force_i,
         torque_i: t.torque_i_dyn_cm,
