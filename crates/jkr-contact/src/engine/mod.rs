@@ -64,9 +64,6 @@ struct Pair {
     j: u32,
     shift: [i32; 3],
     contact: Option<ContactState>,
-    /// Energy dissipated by this pair (rolling, sliding, twisting, breaking) since it entered
-    /// the pair list; folded into the engine totals when it leaves.
-    dissipated_erg: [f64; 4],
 }
 
 impl Pair {
@@ -170,6 +167,12 @@ pub struct Engine {
     /// Damping force on i of each pair (j gets its negative), aligned with `pair_load`.
     pair_damping: Vec<DVec3>,
     pair_damping_spare: Vec<DVec3>,
+    /// Energy dissipated by each pair (rolling, sliding, twisting, breaking) since it entered
+    /// the pair list, aligned with `pairs`; folded into `folded_erg` when it leaves. Apart
+    /// from `pairs` because it is written only at plastic corrections and breaks: the pair
+    /// pass streams 88 instead of 120 bytes of pair state per pair.
+    pair_dissipated: Vec<[f64; 4]>,
+    pair_dissipated_spare: Vec<[f64; 4]>,
     perm: Vec<u32>,
     csr_start: Vec<u32>,
     csr: Vec<u32>,
@@ -270,6 +273,8 @@ impl Engine {
             pair_load_spare: Vec::new(),
             pair_damping: Vec::new(),
             pair_damping_spare: Vec::new(),
+            pair_dissipated: Vec::new(),
+            pair_dissipated_spare: Vec::new(),
             perm: Vec::new(),
             csr_start: Vec::new(),
             csr: Vec::new(),
@@ -491,14 +496,18 @@ impl Engine {
             self.pairs_spare.clear();
             self.pair_load_spare.clear();
             self.pair_damping_spare.clear();
+            self.pair_dissipated_spare.clear();
             for &k in &self.perm {
                 self.pairs_spare.push(self.pairs[k as usize]);
                 self.pair_load_spare.push(self.pair_load[k as usize]);
                 self.pair_damping_spare.push(self.pair_damping[k as usize]);
+                self.pair_dissipated_spare
+                    .push(self.pair_dissipated[k as usize]);
             }
             std::mem::swap(&mut self.pairs, &mut self.pairs_spare);
             std::mem::swap(&mut self.pair_load, &mut self.pair_load_spare);
             std::mem::swap(&mut self.pair_damping, &mut self.pair_damping_spare);
+            std::mem::swap(&mut self.pair_dissipated, &mut self.pair_dissipated_spare);
         }
         self.pairs_spare.clear();
         self.pair_load_spare.clear();
@@ -507,6 +516,9 @@ impl Engine {
         self.pair_load_spare.reserve_exact(self.pair_keys.len());
         self.pair_damping_spare.clear();
         self.pair_damping_spare.reserve_exact(self.pair_keys.len());
+        self.pair_dissipated_spare.clear();
+        self.pair_dissipated_spare
+            .reserve_exact(self.pair_keys.len());
         let (mut a, mut b) = (0usize, 0usize);
         let (old, new) = (&self.pairs, &self.pair_keys);
         while a < old.len() || b < new.len() {
@@ -521,6 +533,7 @@ impl Engine {
                     self.pairs_spare.push(old[a]);
                     self.pair_load_spare.push(self.pair_load[a]);
                     self.pair_damping_spare.push(self.pair_damping[a]);
+                    self.pair_dissipated_spare.push(self.pair_dissipated[a]);
                     a += 1;
                     b += 1;
                 }
@@ -532,8 +545,9 @@ impl Engine {
                         self.pairs_spare.push(o);
                         self.pair_load_spare.push(self.pair_load[a]);
                         self.pair_damping_spare.push(self.pair_damping[a]);
+                        self.pair_dissipated_spare.push(self.pair_dissipated[a]);
                     } else {
-                        for (f, d) in self.folded_erg.iter_mut().zip(o.dissipated_erg) {
+                        for (f, d) in self.folded_erg.iter_mut().zip(self.pair_dissipated[a]) {
                             *f += d;
                         }
                     }
@@ -546,10 +560,10 @@ impl Engine {
                         j,
                         shift,
                         contact: None,
-                        dissipated_erg: [0.0; 4],
                     });
                     self.pair_load_spare.push(PairLoad::default());
                     self.pair_damping_spare.push(DVec3::ZERO);
+                    self.pair_dissipated_spare.push([0.0; 4]);
                     b += 1;
                 }
             }
@@ -557,6 +571,7 @@ impl Engine {
         std::mem::swap(&mut self.pairs, &mut self.pairs_spare);
         std::mem::swap(&mut self.pair_load, &mut self.pair_load_spare);
         std::mem::swap(&mut self.pair_damping, &mut self.pair_damping_spare);
+        std::mem::swap(&mut self.pair_dissipated, &mut self.pair_dissipated_spare);
         // CSR particle -> pairs, entries (pair << 1) | is_j, in pair order.
         let n = self.pos.len();
         self.csr_start.clear();
@@ -596,6 +611,7 @@ impl Engine {
         self.pairs_spare = Vec::new();
         self.pair_load_spare = Vec::new();
         self.pair_damping_spare = Vec::new();
+        self.pair_dissipated_spare = Vec::new();
         self.pair_keys = Vec::new();
         self.perm = Vec::new();
         self.search = NeighborSearch::default();
@@ -836,19 +852,23 @@ impl Engine {
             dt_s: dt,
             damping_g_s: self.damping_g_s,
         };
-        let pass = |((qs, outs), damps): ((&mut [Pair], &mut [PairLoad]), &mut [DVec3])| {
-            for ((q, out), damp) in qs
+        let pass = |((qs, outs), (damps, diss)): PairChunk| {
+            for ((q, out), (damp, diss)) in qs
                 .chunks_mut(PAIR_BLOCK)
                 .zip(outs.chunks_mut(PAIR_BLOCK))
-                .zip(damps.chunks_mut(PAIR_BLOCK))
+                .zip(
+                    damps
+                        .chunks_mut(PAIR_BLOCK)
+                        .zip(diss.chunks_mut(PAIR_BLOCK)),
+                )
             {
-                update_pair_block(&ctx, q, out, damp);
+                update_pair_block(&ctx, q, out, damp, diss);
             }
         };
         let n = self.pairs.len();
         let data = (
             (&mut self.pairs[..], &mut self.pair_load[..]),
-            &mut self.pair_damping[..],
+            (&mut self.pair_damping[..], &mut self.pair_dissipated[..]),
         );
         if n >= PAR_MIN_ITEMS {
             par_pieces(data, n, PAIR_CHUNK, &|_, d| pass(d), &|(), ()| ());
@@ -1081,6 +1101,8 @@ impl Engine {
             + b(&self.pair_load_spare)
             + b(&self.pair_damping)
             + b(&self.pair_damping_spare)
+            + b(&self.pair_dissipated)
+            + b(&self.pair_dissipated_spare)
             + b(&self.perm)
             + b(&self.csr_start)
             + b(&self.csr)
@@ -1220,8 +1242,8 @@ impl Engine {
             l.kinetic_rotation_erg += 0.5 * c.i0_g_cm2 * w.length_squared();
         }
         let mut d = self.folded_erg;
-        for p in &self.pairs {
-            for (a, b) in d.iter_mut().zip(p.dissipated_erg) {
+        for (p, pd) in self.pairs.iter().zip(&self.pair_dissipated) {
+            for (a, b) in d.iter_mut().zip(pd) {
                 *a += b;
             }
             if let Some(st) = p.contact {
@@ -1494,6 +1516,12 @@ type FusedChunk<'a> = (
     (&'a mut [DVec3], (&'a mut [Load], &'a mut [Scratch])),
 );
 
+/// The zipped per-pair chunks of the pair pass (state, loads, damping forces, dissipation).
+type PairChunk<'a> = (
+    (&'a mut [Pair], &'a mut [PairLoad]),
+    (&'a mut [DVec3], &'a mut [[f64; 4]]),
+);
+
 /// The zipped per-monomer chunks (with their chunk index) of the fused accumulation and
 /// second half kick.
 type SecondHalfChunk<'a> = (
@@ -1666,10 +1694,16 @@ impl KickDrift {
 /// for tau = delta/u of the step at creation and for tau = dt + (delta + delta_c)/u_sep at
 /// breaking, so an extra impulse F (tau - dt/2) is added in the second half kick.
 #[inline(always)]
-fn update_pair_block(ctx: &PairCtx, qs: &mut [Pair], outs: &mut [PairLoad], damps: &mut [DVec3]) {
+fn update_pair_block(
+    ctx: &PairCtx,
+    qs: &mut [Pair],
+    outs: &mut [PairLoad],
+    damps: &mut [DVec3],
+    diss: &mut [[f64; 4]],
+) {
     const B: usize = PAIR_BLOCK;
     let n = qs.len();
-    debug_assert!(n <= B && outs.len() == n && damps.len() == n);
+    debug_assert!(n <= B && outs.len() == n && damps.len() == n && diss.len() == n);
     let c = ctx.c;
     let two_r0 = 2.0 * c.r0_cm;
     let mut r = [DVec3::ZERO; B];
@@ -1697,15 +1731,7 @@ fn update_pair_block(ctx: &PairCtx, qs: &mut [Pair], outs: &mut [PairLoad], damp
     let mut parts = [pair::SpringParts::default(); B];
     for k in 0..n {
         let q = &mut qs[k];
-        let Pair {
-            i,
-            j,
-            contact,
-            dissipated_erg,
-            ..
-        } = q;
-        let _ = (i, j);
-        let Some(st) = contact.as_mut() else {
+        let Some(st) = q.contact.as_mut() else {
             // Contact creation at delta >= 0 (physics.md §1.2).
             if d2[k] > two_r0 * two_r0 {
                 outs[k] = PairLoad::default();
@@ -1719,7 +1745,7 @@ fn update_pair_block(ctx: &PairCtx, qs: &mut [Pair], outs: &mut [PairLoad], damp
         };
         let ek = r[k] * inv_d[k];
         if two_r0 - d[k] < -c.delta_c_cm {
-            break_contact(ctx, q, ek, d[k], &mut outs[k], &mut damps[k]);
+            break_contact(ctx, q, ek, d[k], &mut outs[k], &mut damps[k], &mut diss[k]);
             continue;
         }
         // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
@@ -1727,11 +1753,11 @@ fn update_pair_block(ctx: &PairCtx, qs: &mut [Pair], outs: &mut [PairLoad], damp
         st.n_j = rotate_pointer(rot[k].1, st.n_j);
         // d(phi_t)/dt = (omega_i - omega_j) . e, with the mid-step angular velocities.
         st.twist_rad += ctx.dt_s * dw[k].dot(ek);
-        let (p, diss) = st.correct(c, ek);
-        if let Some(diss) = diss {
-            dissipated_erg[D_ROLL] += diss.rolling_erg;
-            dissipated_erg[D_SLIDE] += diss.sliding_erg;
-            dissipated_erg[D_TWIST] += diss.twisting_erg;
+        let (p, dd) = st.correct(c, ek);
+        if let Some(dd) = dd {
+            diss[k][D_ROLL] += dd.rolling_erg;
+            diss[k][D_SLIDE] += dd.sliding_erg;
+            diss[k][D_TWIST] += dd.twisting_erg;
         }
         parts[k] = p;
         e[k] = ek;
@@ -1806,13 +1832,14 @@ fn break_contact(
     d: f64,
     out: &mut PairLoad,
     damp: &mut DVec3,
+    dissipated_erg: &mut [f64; 4],
 ) {
     let c = ctx.c;
     let (i, j) = (q.i as usize, q.j as usize);
     let Some(st) = q.contact else { return };
     // Breaking: the remaining stored energy is dissipated (physics.md §1.6).
     let springs = st.spring_energies(c, e).total_erg();
-    q.dissipated_erg[D_BREAK] += pair::normal_energy_erg(c, crate::jkr::X_BREAK) + springs;
+    dissipated_erg[D_BREAK] += pair::normal_energy_erg(c, crate::jkr::X_BREAK) + springs;
     q.contact = None;
     let delta = 2.0 * c.r0_cm - d;
     let dt = ctx.dt_s;
