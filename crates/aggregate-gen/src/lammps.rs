@@ -18,6 +18,7 @@ use crate::error::{AggregateError, Result};
 use crate::format::Aggregate;
 use crate::io::{read_file, write_atomically};
 use crate::neighbors::touching_contacts;
+use crate::order::{morton_order, MonomerOrder};
 
 const M_TO_CM: f64 = 100.0;
 const KG_M3_TO_G_CM3: f64 = 1e-3;
@@ -32,14 +33,47 @@ pub struct ImportOptions {
     /// 0 reproduces the engine's own rule (delta >= 0); up to ~delta_c / (2 r0) (4e-3 for ice)
     /// is still inside the JKR hysteresis range and accepts inputs of limited precision.
     pub contact_tolerance: f64,
+    /// Numbering of the imported monomers (default: Morton order of 2 r0 cells, for cache
+    /// locality in the engine; the file's ids are kept in the provenance).
+    pub order: MonomerOrder,
 }
 
 impl Default for ImportOptions {
     fn default() -> Self {
         Self {
             contact_tolerance: 0.0,
+            order: MonomerOrder::Morton,
         }
     }
+}
+
+/// `positions`, `velocities`, `spins` and the file's `ids` renumbered in `order`, and the
+/// provenance entries that record it ("monomer_order", and "file_ids" = the file id of each
+/// monomer in the new numbering when it differs from the file's).
+#[allow(clippy::type_complexity)]
+pub(crate) fn renumber(
+    order: MonomerOrder,
+    r0_cm: f64,
+    positions: Vec<DVec3>,
+    velocities: Vec<DVec3>,
+    spins: Vec<DVec3>,
+    ids: Vec<i64>,
+    p: &mut BTreeMap<String, serde_json::Value>,
+) -> (Vec<DVec3>, Vec<DVec3>, Vec<DVec3>) {
+    p.insert("monomer_order".into(), json!(order.name()));
+    if order == MonomerOrder::File {
+        return (positions, velocities, spins);
+    }
+    let perm = morton_order(&positions, 2.0 * r0_cm);
+    if perm.iter().enumerate().all(|(k, &m)| k == m) {
+        return (positions, velocities, spins);
+    }
+    p.insert(
+        "file_ids".into(),
+        json!(perm.iter().map(|&m| ids[m]).collect::<Vec<_>>()),
+    );
+    let pick = |v: &[DVec3]| perm.iter().map(|&m| v[m]).collect::<Vec<_>>();
+    (pick(&positions), pick(&velocities), pick(&spins))
 }
 
 impl ImportOptions {
@@ -119,11 +153,13 @@ pub fn read_lammps_data(
         velocities.push(v * M_TO_CM);
         spins.push(w);
     }
+    let mut p = BTreeMap::new();
+    let (positions, velocities, spins) =
+        renumber(options.order, r0, positions, velocities, spins, ids, &mut p);
     let mut agg = Aggregate::at_rest(material.clone(), positions);
     agg.velocities_cm_s = velocities;
     agg.angular_velocities_rad_s = spins;
     agg.contacts = touching_contacts(&agg.positions_cm, None, r0, options.contact_tolerance);
-    let mut p = BTreeMap::new();
     p.insert("source".into(), json!(path.display().to_string()));
     p.insert(
         "format".into(),
@@ -443,6 +479,7 @@ mod tests {
             &m,
             &ImportOptions {
                 contact_tolerance: 1e-9,
+                order: MonomerOrder::File,
             },
         )
         .unwrap();
@@ -457,6 +494,57 @@ mod tests {
         );
         let pairs = |a: &Aggregate| a.contacts.iter().map(|c| (c.i, c.j)).collect::<Vec<_>>();
         assert_eq!(pairs(&back), pairs(&agg));
+    }
+
+    /// The default Morton numbering is a permutation of the file's: monomer k is file atom
+    /// `file_ids[k]` (provenance) with that atom's position, velocity and spin, and the
+    /// contacts are the file order's contacts under the same map.
+    #[test]
+    fn morton_import_renumbers_the_file_order() {
+        let m = Material::ice();
+        let mut agg = bcca(128, 9, &m).unwrap();
+        agg.velocities_cm_s[3] = DVec3::new(1.0, -2.0, 3.5);
+        agg.angular_velocities_rad_s[5] = DVec3::new(1e6, 0.0, -2e6);
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("data.agg");
+        write_lammps_data(&agg, &p).unwrap();
+        let opts = |order| ImportOptions {
+            contact_tolerance: 1e-9,
+            order,
+        };
+        let file = read_lammps_data(&p, &m, &opts(MonomerOrder::File)).unwrap();
+        let sorted = read_lammps_data(&p, &m, &opts(MonomerOrder::Morton)).unwrap();
+        let prov = &sorted.provenance.last().unwrap().parameters;
+        assert_eq!(prov["monomer_order"], "morton");
+        // write_lammps_data numbers atoms 1..=n in the aggregate's order.
+        let to_file: Vec<usize> = prov["file_ids"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_i64().unwrap() as usize - 1)
+            .collect();
+        let mut seen = to_file.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..128).collect::<Vec<_>>());
+        assert!(to_file.iter().enumerate().any(|(k, &f)| k != f));
+        for (k, &f) in to_file.iter().enumerate() {
+            assert_eq!(sorted.positions_cm[k], file.positions_cm[f]);
+            assert_eq!(sorted.velocities_cm_s[k], file.velocities_cm_s[f]);
+            assert_eq!(
+                sorted.angular_velocities_rad_s[k],
+                file.angular_velocities_rad_s[f]
+            );
+        }
+        let norm = |a: usize, b: usize| (a.min(b), a.max(b));
+        let mut mapped: Vec<_> = sorted
+            .contacts
+            .iter()
+            .map(|c| norm(to_file[c.i], to_file[c.j]))
+            .collect();
+        mapped.sort_unstable();
+        let mut want: Vec<_> = file.contacts.iter().map(|c| norm(c.i, c.j)).collect();
+        want.sort_unstable();
+        assert_eq!(mapped, want);
     }
 
     #[test]

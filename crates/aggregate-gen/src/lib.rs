@@ -24,6 +24,7 @@ mod format;
 mod io;
 mod lammps;
 mod neighbors;
+mod order;
 mod progress;
 mod sim;
 mod vtk;
@@ -42,6 +43,7 @@ pub use error::{AggregateError, Result};
 pub use format::{code_version, Aggregate, GrowthLevel, Provenance, FORMAT_VERSION};
 pub use jkr_contact::engine::{BoxMotion, ContactRecord};
 pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, ImportOptions};
+pub use order::MonomerOrder;
 pub use progress::{NoProgress, Progress};
 pub use sim::{
     relax, relax_with_progress, RelaxParams, RelaxReport, DEFAULT_KINETIC_TOLERANCE,

@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 use aggregate_gen::{
     bcca_with_progress, carve_with_progress, compress_with_progress, read_lammps_data, read_xyz,
     write_lammps_data, write_vtp, Aggregate, AggregateError, CarveParams, CompressParams,
-    ImportOptions, LengthUnit, Progress, RelaxParams,
+    ImportOptions, LengthUnit, MonomerOrder, Progress, RelaxParams,
 };
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -165,6 +165,11 @@ struct ImportArgs {
     /// Pairs closer than 2 r0 (1 + tolerance) become contacts.
     #[arg(long, default_value_t = 0.0)]
     contact_tolerance: f64,
+    /// Numbering of the monomers: `morton` renumbers them along a Z-curve of 2 r0 cells
+    /// (neighbours get nearby indices: faster engine runs; the file's ids are kept in the
+    /// provenance as `file_ids`), `file` keeps the file's order.
+    #[arg(long, default_value = "morton", value_name = "morton|file")]
+    order: MonomerOrder,
     /// `ice`, `silicate` or a material JSON file.
     #[arg(long)]
     material: String,
@@ -318,6 +323,7 @@ fn run(cli: Cli) -> Result<(), AggregateError> {
             let m = material(&args.material)?;
             let opts = ImportOptions {
                 contact_tolerance: args.contact_tolerance,
+                order: args.order,
             };
             let agg = match (&args.source.lammps_data, &args.source.xyz) {
                 (Some(p), _) => read_lammps_data(p, &m, &opts)?,

@@ -12,7 +12,7 @@ use serde_json::json;
 use crate::error::{AggregateError, Result};
 use crate::format::Aggregate;
 use crate::io::read_file;
-use crate::lammps::ImportOptions;
+use crate::lammps::{renumber, ImportOptions};
 use crate::neighbors::touching_contacts;
 
 /// Length unit of XYZ coordinates.
@@ -119,6 +119,20 @@ pub fn read_xyz(
             ),
         ));
     }
+    let mut p = BTreeMap::new();
+    // XYZ has no ids: a monomer's file id is its 1-based position in the file.
+    let n = positions.len();
+    let ids = (1..=n as i64).collect();
+    let zeros = vec![DVec3::ZERO; n];
+    let (positions, _, _) = renumber(
+        options.order,
+        material.r0_cm,
+        positions,
+        zeros.clone(),
+        zeros,
+        ids,
+        &mut p,
+    );
     let mut agg = Aggregate::at_rest(material.clone(), positions);
     agg.contacts = touching_contacts(
         &agg.positions_cm,
@@ -126,7 +140,6 @@ pub fn read_xyz(
         material.r0_cm,
         options.contact_tolerance,
     );
-    let mut p = BTreeMap::new();
     p.insert("source".into(), json!(path.display().to_string()));
     p.insert("unit_cm".into(), json!(scale));
     p.insert("contact_tolerance".into(), json!(options.contact_tolerance));
