@@ -99,19 +99,13 @@ struct Load {
     torque: DVec3,
 }
 
-/// Per-monomer scratch of one step.
+/// Per-monomer scratch of one step that every run needs.
 #[derive(Debug, Clone, Copy)]
 struct Scratch {
     /// Rotation of the monomer over the step.
     rot: DQuat,
     /// Displacement since the last pair-list rebuild.
     disp: DVec3,
-    /// Wrap of this step: x_new = x_old + wrap L.
-    wrap: [i8; 3],
-    /// Work done against damping during this step's kicks (erg).
-    damping_work: f64,
-    /// Kinetic energy change from the velocity shift of a wrap (erg).
-    wrap_ke: f64,
 }
 
 impl Default for Scratch {
@@ -119,11 +113,20 @@ impl Default for Scratch {
         Self {
             rot: DQuat::IDENTITY,
             disp: DVec3::ZERO,
-            wrap: [0; 3],
-            damping_work: 0.0,
-            wrap_ke: 0.0,
         }
     }
+}
+
+/// Per-monomer scratch of one step that only periodic or damped runs read; an open run
+/// without damping neither reads nor writes it (24 bytes per monomer and step less traffic).
+#[derive(Debug, Clone, Copy, Default)]
+struct StepAux {
+    /// Wrap of this step: x_new = x_old + wrap L.
+    wrap: [i8; 3],
+    /// Work done against damping during this step's kicks (erg).
+    damping_work: f64,
+    /// Kinetic energy change from the velocity shift of a wrap (erg).
+    wrap_ke: f64,
 }
 
 /// Read-only data of the pair pass.
@@ -159,6 +162,7 @@ pub struct Engine {
     omega: Vec<DVec3>,
     load: Vec<Load>,
     scratch: Vec<Scratch>,
+    aux: Vec<StepAux>,
     pairs: Vec<Pair>,
     pairs_spare: Vec<Pair>,
     pair_keys: Vec<PairKey>,
@@ -266,6 +270,7 @@ impl Engine {
             omega: angular_velocities,
             load: vec![Load::default(); n],
             scratch: vec![Scratch::default(); n],
+            aux: vec![StepAux::default(); n],
             pairs: Vec::new(),
             pairs_spare: Vec::new(),
             pair_keys: Vec::new(),
@@ -307,10 +312,10 @@ impl Engine {
                         *wa = -(f as i32);
                     }
                 }
-                engine.scratch[k].wrap = [w[0] as i8, w[1] as i8, w[2] as i8];
+                engine.aux[k].wrap = [w[0] as i8, w[1] as i8, w[2] as i8];
             }
             for r in &mut records {
-                let (wi, wj) = (engine.scratch[r.i].wrap, engine.scratch[r.j].wrap);
+                let (wi, wj) = (engine.aux[r.i].wrap, engine.aux[r.j].wrap);
                 for a in 0..3 {
                     r.shift[a] += wi[a] as i32 - wj[a] as i32;
                 }
@@ -784,14 +789,14 @@ impl Engine {
     /// displacement since the last rebuild (max is exact in any order). Fixed chunks with
     /// a plain loop inside (less iterator overhead per monomer than a zipped par_iter).
     fn first_half_pass(&mut self, p: &KickDrift) -> f64 {
-        let body = |((x, v), (w, (l, s))): FirstHalfChunk| {
+        let body = |((x, v), ((w, l), (s, a))): FirstHalfChunk| {
             let mut m = 0.0f64;
-            for ((x, v), (w, (l, s))) in x
-                .iter_mut()
-                .zip(v.iter_mut())
-                .zip(w.iter_mut().zip(l.iter().zip(s.iter_mut())))
-            {
-                p.first_half(x, v, w, l, s);
+            for ((x, v), ((w, l), (s, a))) in x.iter_mut().zip(v.iter_mut()).zip(
+                w.iter_mut()
+                    .zip(l.iter())
+                    .zip(s.iter_mut().zip(a.iter_mut())),
+            ) {
+                p.first_half(x, v, w, l, s, a);
                 m = m.max(s.disp.length_squared());
             }
             m
@@ -799,7 +804,10 @@ impl Engine {
         let (par, n) = (self.parallel_particles(), self.pos.len());
         let data = (
             (&mut self.pos[..], &mut self.vel[..]),
-            (&mut self.omega[..], (&self.load[..], &mut self.scratch[..])),
+            (
+                (&mut self.omega[..], &self.load[..]),
+                (&mut self.scratch[..], &mut self.aux[..]),
+            ),
         );
         if par {
             par_pieces(data, n, MONOMER_CHUNK, &|_, d| body(d), &f64::max)
@@ -814,9 +822,9 @@ impl Engine {
         let dt = self.config.dt_s;
         let side_new = p.side_cm;
         self.side_cm = side_new;
-        let any_wrap = self.periodic && self.scratch.iter().any(|s| s.wrap != [0; 3]);
+        let any_wrap = self.periodic && self.aux.iter().any(|s| s.wrap != [0; 3]);
         if any_wrap {
-            let sc = &self.scratch;
+            let sc = &self.aux;
             for q in &mut self.pairs {
                 let (wi, wj) = (sc[q.i as usize].wrap, sc[q.j as usize].wrap);
                 for a in 0..3 {
@@ -824,8 +832,7 @@ impl Engine {
                 }
             }
             let par = self.parallel_particles();
-            self.boundary_work_erg +=
-                det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.wrap_ke);
+            self.boundary_work_erg += det_sum(&self.aux, &mut self.chunk_sums, par, |s| s.wrap_ke);
         }
         // Rebuild when a pair may have closed by more than the skin: 2 max|disp| plus the box
         // term. Moving images: an image pair closes by up to sqrt(3)|dL|. Affine: a pair
@@ -895,11 +902,11 @@ impl Engine {
             &self.pair_damping,
             &self.pairs,
         );
-        let body2 = |k0: usize, ((v, w), (l, s)): SecondHalfChunk| {
-            for (k, ((v, w), (l, s))) in v
+        let body2 = |k0: usize, ((v, w), (l, a)): SecondHalfChunk| {
+            for (k, ((v, w), (l, a))) in v
                 .iter_mut()
                 .zip(w.iter_mut())
-                .zip(l.iter_mut().zip(s.iter_mut()))
+                .zip(l.iter_mut().zip(a.iter_mut()))
                 .enumerate()
             {
                 let k = k0 + k;
@@ -910,13 +917,13 @@ impl Engine {
                     monomer_sum::<false>(&csr[range], pl, pd, pairs)
                 };
                 *l = sum;
-                p.second_half(v, w, l, imp, ang, s);
+                p.second_half(v, w, l, imp, ang, a);
             }
         };
         let (par, n) = (self.parallel_particles(), self.vel.len());
         let data = (
             (&mut self.vel[..], &mut self.omega[..]),
-            (&mut self.load[..], &mut self.scratch[..]),
+            (&mut self.load[..], &mut self.aux[..]),
         );
         if par {
             par_pieces(data, n, MONOMER_CHUNK, &body2, &|(), ()| ());
@@ -925,8 +932,7 @@ impl Engine {
         }
         if p.damping {
             let par = self.parallel_particles();
-            self.damping_erg +=
-                det_sum(&self.scratch, &mut self.chunk_sums, par, |s| s.damping_work);
+            self.damping_erg += det_sum(&self.aux, &mut self.chunk_sums, par, |s| s.damping_work);
         }
     }
 
@@ -943,20 +949,21 @@ impl Engine {
             &self.pair_damping,
             &self.pairs,
         );
-        let body = |k0: usize, ((x, v), (w, (l, s))): FusedChunk| {
+        // The per-monomer sums are used by both kicks right away and not stored: `run` ends
+        // with `second_half_pass`, which stores them for the next call.
+        let body = |k0: usize, ((x, v), (w, (s, a))): FusedChunk| {
             let mut m = 0.0f64;
-            for (k, ((x, v), (w, (l, s)))) in x
+            for (k, ((x, v), (w, (s, a)))) in x
                 .iter_mut()
                 .zip(v.iter_mut())
-                .zip(w.iter_mut().zip(l.iter_mut().zip(s.iter_mut())))
+                .zip(w.iter_mut().zip(s.iter_mut().zip(a.iter_mut())))
                 .enumerate()
             {
                 let k = k0 + k;
                 let range = csr_start[k] as usize..csr_start[k + 1] as usize;
                 let (sum, imp, ang) = monomer_sum::<false>(&csr[range], pl, pd, pairs);
-                *l = sum;
-                p.second_half(v, w, l, imp, ang, s);
-                next.first_half(x, v, w, l, s);
+                p.second_half(v, w, &sum, imp, ang, a);
+                next.first_half(x, v, w, &sum, s, a);
                 m = m.max(s.disp.length_squared());
             }
             m
@@ -966,7 +973,7 @@ impl Engine {
             (&mut self.pos[..], &mut self.vel[..]),
             (
                 &mut self.omega[..],
-                (&mut self.load[..], &mut self.scratch[..]),
+                (&mut self.scratch[..], &mut self.aux[..]),
             ),
         );
         if par {
@@ -1094,6 +1101,7 @@ impl Engine {
             + b(&self.omega)
             + b(&self.load)
             + b(&self.scratch)
+            + b(&self.aux)
             + b(&self.pairs)
             + b(&self.pairs_spare)
             + b(&self.pair_keys)
@@ -1163,7 +1171,7 @@ impl Engine {
             for (x, (v, s)) in self
                 .pos
                 .iter_mut()
-                .zip(self.vel.iter_mut().zip(self.scratch.iter_mut()))
+                .zip(self.vel.iter_mut().zip(self.aux.iter_mut()))
             {
                 s.wrap = [0; 3];
                 let before = *v;
@@ -1178,7 +1186,7 @@ impl Engine {
                 self.boundary_work_erg +=
                     0.5 * self.c.m0_g * (v.length_squared() - before.length_squared());
             }
-            let sc = &self.scratch;
+            let sc = &self.aux;
             for q in &mut self.pairs {
                 let (wi, wj) = (sc[q.i as usize].wrap, sc[q.j as usize].wrap);
                 for a in 0..3 {
@@ -1506,14 +1514,17 @@ fn rotation_quat(phi: DVec3) -> DQuat {
 /// The zipped per-monomer chunks of the first half kick.
 type FirstHalfChunk<'a> = (
     (&'a mut [DVec3], &'a mut [DVec3]),
-    (&'a mut [DVec3], (&'a [Load], &'a mut [Scratch])),
+    (
+        (&'a mut [DVec3], &'a [Load]),
+        (&'a mut [Scratch], &'a mut [StepAux]),
+    ),
 );
 
 /// The zipped per-monomer slices of the second half kick fused with the next step's first
 /// half kick.
 type FusedChunk<'a> = (
     (&'a mut [DVec3], &'a mut [DVec3]),
-    (&'a mut [DVec3], (&'a mut [Load], &'a mut [Scratch])),
+    (&'a mut [DVec3], (&'a mut [Scratch], &'a mut [StepAux])),
 );
 
 /// The zipped per-pair chunks of the pair pass (state, loads, damping forces, dissipation).
@@ -1526,7 +1537,7 @@ type PairChunk<'a> = (
 /// second half kick.
 type SecondHalfChunk<'a> = (
     (&'a mut [DVec3], &'a mut [DVec3]),
-    (&'a mut [Load], &'a mut [Scratch]),
+    (&'a mut [Load], &'a mut [StepAux]),
 );
 
 /// Sum of one monomer's pair loads over its CSR entries `(pair << 1) | is_j`, in order, and
@@ -1603,16 +1614,24 @@ struct KickDrift {
 impl KickDrift {
     /// v(t+dt/2), omega(t+dt/2), x(t+dt), the rotation over the step, and the wrap.
     #[inline(always)]
-    fn first_half(&self, x: &mut DVec3, v: &mut DVec3, w: &mut DVec3, l: &Load, s: &mut Scratch) {
+    fn first_half(
+        &self,
+        x: &mut DVec3,
+        v: &mut DVec3,
+        w: &mut DVec3,
+        l: &Load,
+        s: &mut Scratch,
+        a: &mut StepAux,
+    ) {
         let h = 0.5 * self.dt_s;
         let v0 = *v;
         *v += (h * self.inv_m) * (l.force + l.damping);
         // Exact work of the damping force in this kick: F_d . (v0 + v1)/2 * dt/2.
-        s.damping_work = if self.damping {
-            -0.5 * h * l.damping.dot(v0 + *v)
-        } else {
-            0.0
-        };
+        if self.damping {
+            a.damping_work = -0.5 * h * l.damping.dot(v0 + *v);
+        } else if self.periodic {
+            a.damping_work = 0.0;
+        }
         *w += (h * self.inv_i) * l.torque;
         let dx = self.dt_s * *v;
         *x += dx;
@@ -1623,9 +1642,12 @@ impl KickDrift {
         }
         s.disp += dx;
         s.rot = rotation_quat(self.dt_s * *w);
-        s.wrap = [0; 3];
-        s.wrap_ke = 0.0;
+        if self.damping || self.periodic {
+            a.wrap = [0; 3];
+            a.wrap_ke = 0.0;
+        }
         if self.periodic {
+            let aux = a;
             let l_new = self.side_cm;
             let before = *v;
             for a in 0..3 {
@@ -1634,18 +1656,18 @@ impl KickDrift {
                 if x[a] >= l_new {
                     x[a] -= l_new;
                     v[a] -= self.rate_cm_s;
-                    s.wrap[a] = -1;
+                    aux.wrap[a] = -1;
                 } else if x[a] < 0.0 {
                     x[a] += l_new;
                     if x[a] >= l_new {
                         x[a] = 0.0;
                     }
                     v[a] += self.rate_cm_s;
-                    s.wrap[a] = 1;
+                    aux.wrap[a] = 1;
                 }
             }
-            if s.wrap != [0; 3] {
-                s.wrap_ke = 0.5 * self.m0_g * (v.length_squared() - before.length_squared());
+            if aux.wrap != [0; 3] {
+                aux.wrap_ke = 0.5 * self.m0_g * (v.length_squared() - before.length_squared());
             }
         }
     }
@@ -1659,13 +1681,13 @@ impl KickDrift {
         l: &Load,
         imp: DVec3,
         ang: DVec3,
-        s: &mut Scratch,
+        a: &mut StepAux,
     ) {
         let h = 0.5 * self.dt_s;
         let v0 = *v;
         *v += (h * self.inv_m) * (l.force + l.damping);
         if self.damping {
-            s.damping_work -= 0.5 * h * l.damping.dot(v0 + *v);
+            a.damping_work -= 0.5 * h * l.damping.dot(v0 + *v);
         }
         *w += (h * self.inv_i) * l.torque;
         if imp != DVec3::ZERO || ang != DVec3::ZERO {
