@@ -860,6 +860,7 @@ impl Engine {
             damping_g_s: self.damping_g_s,
         };
         let pass = |((qs, outs), (damps, diss)): PairChunk| {
+            let mut blk = PairBlock::new();
             for ((q, out), (damp, diss)) in qs
                 .chunks_mut(PAIR_BLOCK)
                 .zip(outs.chunks_mut(PAIR_BLOCK))
@@ -869,7 +870,7 @@ impl Engine {
                         .zip(diss.chunks_mut(PAIR_BLOCK)),
                 )
             {
-                update_pair_block(&ctx, q, out, damp, diss);
+                update_pair_block(&ctx, &mut blk, q, out, damp, diss);
             }
         };
         let n = self.pairs.len();
@@ -1697,6 +1698,41 @@ impl KickDrift {
     }
 }
 
+/// Working arrays of [`update_pair_block`], one set per chunk of the pair pass and reused by
+/// its blocks (initialising them for every block cost ~35 instructions per monomer-step).
+struct PairBlock {
+    r: [DVec3; PAIR_BLOCK],
+    d2: [f64; PAIR_BLOCK],
+    rot: [(DQuat, DQuat); PAIR_BLOCK],
+    dw: [DVec3; PAIR_BLOCK],
+    d: [f64; PAIR_BLOCK],
+    inv_d: [f64; PAIR_BLOCK],
+    live: [bool; PAIR_BLOCK],
+    e: [DVec3; PAIR_BLOCK],
+    dn: [f64; PAIR_BLOCK],
+    parts: [pair::SpringParts; PAIR_BLOCK],
+    y: [f64; PAIR_BLOCK],
+}
+
+impl PairBlock {
+    /// Finite start values (d = 1, delta/delta_0 = 1) for the whole-block loops' unused lanes.
+    fn new() -> Self {
+        Self {
+            r: [DVec3::ZERO; PAIR_BLOCK],
+            d2: [1.0; PAIR_BLOCK],
+            rot: [(DQuat::IDENTITY, DQuat::IDENTITY); PAIR_BLOCK],
+            dw: [DVec3::ZERO; PAIR_BLOCK],
+            d: [1.0; PAIR_BLOCK],
+            inv_d: [1.0; PAIR_BLOCK],
+            live: [false; PAIR_BLOCK],
+            e: [DVec3::ZERO; PAIR_BLOCK],
+            dn: [1.0; PAIR_BLOCK],
+            parts: [pair::SpringParts::default(); PAIR_BLOCK],
+            y: [1.0; PAIR_BLOCK],
+        }
+    }
+}
+
 /// Pairs in one step, a block of at most [`PAIR_BLOCK`]: make/break, pointer rotation, twist,
 /// plastic corrections, loads.
 ///
@@ -1718,6 +1754,7 @@ impl KickDrift {
 #[inline(always)]
 fn update_pair_block(
     ctx: &PairCtx,
+    blk: &mut PairBlock,
     qs: &mut [Pair],
     outs: &mut [PairLoad],
     damps: &mut [DVec3],
@@ -1728,12 +1765,20 @@ fn update_pair_block(
     debug_assert!(n <= B && outs.len() == n && damps.len() == n && diss.len() == n);
     let c = ctx.c;
     let two_r0 = 2.0 * c.r0_cm;
-    let mut r = [DVec3::ZERO; B];
-    // Padding lanes get harmless values (d = 1, delta/delta_0 = 1); their results are unused.
-    let mut d2 = [1.0f64; B];
+    let PairBlock {
+        r,
+        d2,
+        rot,
+        dw,
+        d,
+        inv_d,
+        live,
+        e,
+        dn,
+        parts,
+        y,
+    } = blk;
     // All per-monomer reads of the block first: their cache misses (j is anywhere) overlap.
-    let mut rot = [(DQuat::IDENTITY, DQuat::IDENTITY); B];
-    let mut dw = [DVec3::ZERO; B];
     for k in 0..n {
         let (i, j) = (qs[k].i as usize, qs[k].j as usize);
         r[k] = separation_of(ctx, &qs[k]);
@@ -1741,17 +1786,13 @@ fn update_pair_block(
         rot[k] = (ctx.scratch[i].rot, ctx.scratch[j].rot);
         dw[k] = ctx.omega[i] - ctx.omega[j];
     }
-    let mut d = [0.0f64; B];
-    let mut inv_d = [0.0f64; B];
+    // Whole-block loops (they vectorise); lanes past n hold earlier finite values, unused.
     for k in 0..B {
         d[k] = d2[k].sqrt();
         inv_d[k] = 1.0 / d[k];
     }
-    let mut live = [false; B];
-    let mut e = [DVec3::ZERO; B];
-    let mut dn = [1.0f64; B];
-    let mut parts = [pair::SpringParts::default(); B];
     for k in 0..n {
+        live[k] = false;
         let q = &mut qs[k];
         let Some(st) = q.contact.as_mut() else {
             // Contact creation at delta >= 0 (physics.md §1.2).
@@ -1787,7 +1828,6 @@ fn update_pair_block(
         live[k] = true;
     }
     // JKR inversion (the fast path, branch-free) for the whole block.
-    let mut y = [0.0f64; B];
     for k in 0..B {
         y[k] = pair::contact_radius_sqrt_fast(dn[k]);
     }
