@@ -264,6 +264,24 @@ fn bad_input_fails_cleanly() {
         dir,
     );
     assert!(e.contains("atom_style sphere"), "{e}");
+    let e = fails(
+        &[
+            "import",
+            "--lammps-data",
+            "bad.data",
+            "--order",
+            "random",
+            "--material",
+            "ice",
+            "--out",
+            "i.json",
+        ],
+        dir,
+    );
+    assert!(
+        e.contains("random") && e.contains("morton") && e.contains("file"),
+        "{e}"
+    );
     only_files(dir, &["b.json", "cut.json", "v9.json", "bad.data"]);
 }
 
