@@ -1704,6 +1704,7 @@ struct PairBlock {
     r: [DVec3; PAIR_BLOCK],
     d2: [f64; PAIR_BLOCK],
     rot: [(DQuat, DQuat); PAIR_BLOCK],
+    pointers: [(DVec3, DVec3); PAIR_BLOCK],
     dw: [DVec3; PAIR_BLOCK],
     d: [f64; PAIR_BLOCK],
     inv_d: [f64; PAIR_BLOCK],
@@ -1721,6 +1722,7 @@ impl PairBlock {
             r: [DVec3::ZERO; PAIR_BLOCK],
             d2: [1.0; PAIR_BLOCK],
             rot: [(DQuat::IDENTITY, DQuat::IDENTITY); PAIR_BLOCK],
+            pointers: [(DVec3::X, DVec3::X); PAIR_BLOCK],
             dw: [DVec3::ZERO; PAIR_BLOCK],
             d: [1.0; PAIR_BLOCK],
             inv_d: [1.0; PAIR_BLOCK],
@@ -1769,6 +1771,7 @@ fn update_pair_block(
         r,
         d2,
         rot,
+        pointers,
         dw,
         d,
         inv_d,
@@ -1791,10 +1794,11 @@ fn update_pair_block(
         d[k] = d2[k].sqrt();
         inv_d[k] = 1.0 / d[k];
     }
+    // Make/break, and the contacts that go on.
     for k in 0..n {
         live[k] = false;
         let q = &mut qs[k];
-        let Some(st) = q.contact.as_mut() else {
+        let Some(st) = q.contact.as_ref() else {
             // Contact creation at delta >= 0 (physics.md §1.2).
             if d2[k] > two_r0 * two_r0 {
                 outs[k] = PairLoad::default();
@@ -1811,9 +1815,27 @@ fn update_pair_block(
             break_contact(ctx, q, ek, d[k], &mut outs[k], &mut damps[k], &mut diss[k]);
             continue;
         }
-        // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step.
-        st.n_i = rotate_pointer(rot[k].0, st.n_i);
-        st.n_j = rotate_pointer(rot[k].1, st.n_j);
+        pointers[k] = (st.n_i, st.n_j);
+        e[k] = ek;
+        live[k] = true;
+    }
+    // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step
+    // (the whole block: the chains of different pairs overlap; unused lanes hold unit vectors).
+    for k in 0..B {
+        pointers[k] = (
+            rotate_pointer(rot[k].0, pointers[k].0),
+            rotate_pointer(rot[k].1, pointers[k].1),
+        );
+    }
+    for k in 0..n {
+        if !live[k] {
+            continue;
+        }
+        let Some(st) = qs[k].contact.as_mut() else {
+            continue;
+        };
+        let ek = e[k];
+        (st.n_i, st.n_j) = pointers[k];
         // d(phi_t)/dt = (omega_i - omega_j) . e, with the mid-step angular velocities.
         st.twist_rad += ctx.dt_s * dw[k].dot(ek);
         let (p, dd) = st.correct(c, ek);
@@ -1823,9 +1845,7 @@ fn update_pair_block(
             diss[k][D_TWIST] += dd.twisting_erg;
         }
         parts[k] = p;
-        e[k] = ek;
         dn[k] = (two_r0 - d[k]) / c.delta_0_cm;
-        live[k] = true;
     }
     // JKR inversion (the fast path, branch-free) for the whole block.
     for k in 0..B {
