@@ -1738,12 +1738,14 @@ impl PairBlock {
 /// Pairs in one step, a block of at most [`PAIR_BLOCK`]: make/break, pointer rotation, twist,
 /// plastic corrections, loads.
 ///
-/// The work runs in stages over the block (separations; distances; per-pair state; JKR
-/// inversion; loads) instead of pair by pair: each pair's arithmetic is unchanged (the
-/// results are bit-identical), but the long dependency chains of one pair (square root and
-/// division of the distance, the a(delta) polynomial and Newton divisions) are independent
-/// across the block, so they overlap in the out-of-order core and the branch-free stages
-/// vectorise.
+/// The work runs in stages over the block (reads of both monomers and separations;
+/// distances; make/break; pointer rotations; twist and plastic corrections; JKR inversion;
+/// loads) instead of pair by pair: each pair's arithmetic is unchanged (the results are
+/// bit-identical to a pair-by-pair update), but the long dependency chains of one pair
+/// (square root and division of the distance, the two quaternion rotations, the a(delta)
+/// polynomial and Newton divisions) and the cache misses of the far monomer are independent
+/// across the block, so they overlap in the out-of-order core, and the branch-free stages
+/// vectorise (docs/performance.md, issue 8 third round).
 ///
 /// Make/break timing correction. The JKR force jumps at creation (0 -> -8/9 F_c) and at
 /// breaking (-5/9 F_c -> 0). Velocity Verlet applies a force for half a step on either side
