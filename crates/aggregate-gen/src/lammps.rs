@@ -18,7 +18,7 @@ use crate::error::{AggregateError, Result};
 use crate::format::Aggregate;
 use crate::io::{read_file, write_atomically};
 use crate::neighbors::touching_contacts;
-use crate::order::{morton_order, MonomerOrder};
+use crate::order::{renumber, MonomerOrder};
 
 const M_TO_CM: f64 = 100.0;
 const KG_M3_TO_G_CM3: f64 = 1e-3;
@@ -45,35 +45,6 @@ impl Default for ImportOptions {
             order: MonomerOrder::Morton,
         }
     }
-}
-
-/// `positions`, `velocities`, `spins` and the file's `ids` renumbered in `order`, and the
-/// provenance entries that record it ("monomer_order", and "file_ids" = the file id of each
-/// monomer in the new numbering when it differs from the file's).
-#[allow(clippy::type_complexity)]
-pub(crate) fn renumber(
-    order: MonomerOrder,
-    r0_cm: f64,
-    positions: Vec<DVec3>,
-    velocities: Vec<DVec3>,
-    spins: Vec<DVec3>,
-    ids: Vec<i64>,
-    p: &mut BTreeMap<String, serde_json::Value>,
-) -> (Vec<DVec3>, Vec<DVec3>, Vec<DVec3>) {
-    p.insert("monomer_order".into(), json!(order.name()));
-    if order == MonomerOrder::File {
-        return (positions, velocities, spins);
-    }
-    let perm = morton_order(&positions, 2.0 * r0_cm);
-    if perm.iter().enumerate().all(|(k, &m)| k == m) {
-        return (positions, velocities, spins);
-    }
-    p.insert(
-        "file_ids".into(),
-        json!(perm.iter().map(|&m| ids[m]).collect::<Vec<_>>()),
-    );
-    let pick = |v: &[DVec3]| perm.iter().map(|&m| v[m]).collect::<Vec<_>>();
-    (pick(&positions), pick(&velocities), pick(&spins))
 }
 
 impl ImportOptions {

@@ -10,10 +10,12 @@
 //! equivalent internally (`atom_modify sort`, on by default). Aggregates grown here (BCCA)
 //! are already numbered cluster by cluster, which is as local.
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::str::FromStr;
 
 use glam::DVec3;
+use serde_json::json;
 
 /// Numbering of the monomers of an imported aggregate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -92,6 +94,34 @@ pub(crate) fn morton_order(positions_cm: &[DVec3], cell_cm: f64) -> Vec<usize> {
     let mut order = identity;
     order.sort_by_key(|&k| keys[k]);
     order
+}
+
+/// `positions`, `velocities`, `spins` and the file's `ids` renumbered in `order`, and the
+/// provenance entries that record it ("monomer_order", and "file_ids" = the file id of each
+/// monomer in the new numbering when it differs from the file's).
+pub(crate) fn renumber(
+    order: MonomerOrder,
+    r0_cm: f64,
+    positions: Vec<DVec3>,
+    velocities: Vec<DVec3>,
+    spins: Vec<DVec3>,
+    ids: Vec<i64>,
+    p: &mut BTreeMap<String, serde_json::Value>,
+) -> (Vec<DVec3>, Vec<DVec3>, Vec<DVec3>) {
+    p.insert("monomer_order".into(), json!(order.name()));
+    if order == MonomerOrder::File {
+        return (positions, velocities, spins);
+    }
+    let perm = morton_order(&positions, 2.0 * r0_cm);
+    if perm.iter().enumerate().all(|(k, &m)| k == m) {
+        return (positions, velocities, spins);
+    }
+    p.insert(
+        "file_ids".into(),
+        json!(perm.iter().map(|&m| ids[m]).collect::<Vec<_>>()),
+    );
+    let pick = |v: &[DVec3]| perm.iter().map(|&m| v[m]).collect::<Vec<_>>();
+    (pick(&positions), pick(&velocities), pick(&spins))
 }
 
 #[cfg(test)]

@@ -12,8 +12,9 @@ use serde_json::json;
 use crate::error::{AggregateError, Result};
 use crate::format::Aggregate;
 use crate::io::read_file;
-use crate::lammps::{renumber, ImportOptions};
+use crate::lammps::ImportOptions;
 use crate::neighbors::touching_contacts;
+use crate::order::renumber;
 
 /// Length unit of XYZ coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
