@@ -434,8 +434,9 @@ mod tests {
     use super::*;
     use crate::bcca::bcca;
 
-    #[test]
-    fn export_import_keeps_positions_and_contacts() {
+    /// A 128-monomer BCCA with one moving and one spinning monomer, written as a LAMMPS data
+    /// file in a fresh temporary directory (kept alive by the returned guard).
+    fn exported_bcca() -> (Material, Aggregate, tempfile::TempDir, std::path::PathBuf) {
         let m = Material::ice();
         let mut agg = bcca(128, 9, &m).unwrap();
         agg.velocities_cm_s[3] = DVec3::new(1.0, -2.0, 3.5);
@@ -443,6 +444,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("data.agg");
         write_lammps_data(&agg, &p).unwrap();
+        (m, agg, dir, p)
+    }
+
+    #[test]
+    fn export_import_keeps_positions_and_contacts() {
+        let (m, agg, _dir, p) = exported_bcca();
         // Bonds sit at exactly 2 r0, and the m <-> cm conversion may move them by an ulp:
         // accept contacts within 1e-9 relative.
         let back = read_lammps_data(
@@ -472,13 +479,7 @@ mod tests {
     /// contacts are the file order's contacts under the same map.
     #[test]
     fn morton_import_renumbers_the_file_order() {
-        let m = Material::ice();
-        let mut agg = bcca(128, 9, &m).unwrap();
-        agg.velocities_cm_s[3] = DVec3::new(1.0, -2.0, 3.5);
-        agg.angular_velocities_rad_s[5] = DVec3::new(1e6, 0.0, -2e6);
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("data.agg");
-        write_lammps_data(&agg, &p).unwrap();
+        let (m, _agg, _dir, p) = exported_bcca();
         let opts = |order| ImportOptions {
             contact_tolerance: 1e-9,
             order,
