@@ -43,6 +43,9 @@ const PAR_MIN_LEN: usize = 512;
 const MONOMER_CHUNK: usize = 512;
 /// Pairs per task of the pair pass.
 const PAIR_CHUNK: usize = 256;
+/// Monomers per block of the one-thread pipelined step (`pipelined_pair_and_kick_pass`):
+/// a block's state and pair records (~1 MB) stay in L2 between its pairs and its kicks.
+const PIPELINE_MONOMERS: usize = 2048;
 /// Pairs per block of the staged pair update (`update_pair_block`); divides `PAIR_CHUNK`.
 const PAIR_BLOCK: usize = 8;
 /// Fixed chunk of the deterministic sums.
@@ -735,21 +738,34 @@ impl Engine {
             }
             return;
         }
+        // One thread in open space: the pair pass and the kicks interleaved per block of
+        // monomers (same arithmetic, same order; see `pipelined_pair_and_kick_pass`).
+        let pipeline = !self.periodic
+            && (rayon::current_num_threads() == 1
+                || !(self.parallel_pairs() || self.parallel_particles()));
         let (mut p, mut side_old) = self.kick_params();
         let mut max_disp2 = self.first_half_pass(&p);
         for k in 0..n {
-            self.pair_phase(&p, side_old, max_disp2);
             if k + 1 == n {
+                self.pair_phase(&p, side_old, max_disp2);
                 self.second_half_pass(&p);
                 self.finish_step();
                 break;
             }
             // The next step's box update and kick parameters read only the side and rate,
             // which the second half kick does not touch.
-            let (p_next, side_next) = self.kick_params();
-            max_disp2 = self.fused_kick_pass(&p, &p_next);
+            if pipeline {
+                self.pair_phase_prologue(&p, max_disp2);
+                let (p_next, side_next) = self.kick_params();
+                max_disp2 = self.pipelined_pair_and_kick_pass(&p, &p_next);
+                (p, side_old) = (p_next, side_next);
+            } else {
+                self.pair_phase(&p, side_old, max_disp2);
+                let (p_next, side_next) = self.kick_params();
+                max_disp2 = self.fused_kick_pass(&p, &p_next);
+                (p, side_old) = (p_next, side_next);
+            }
             self.finish_step();
-            (p, side_old) = (p_next, side_next);
         }
     }
 
@@ -821,6 +837,21 @@ impl Engine {
     fn pair_phase(&mut self, p: &KickDrift, side_old: f64, max_disp2: f64) {
         let dt = self.config.dt_s;
         let side_new = p.side_cm;
+        self.pair_phase_prologue(p, max_disp2);
+        self.pair_pass(dt);
+        if self.periodic && side_new != side_old {
+            // d(KE + U)/dt = G dL/dt with G = dU/dL at fixed coordinates (`sum_boundary`),
+            // integrated with the trapezoidal rule over the step. (Reads the pair loads and
+            // positions only, which the second half kick does not change.)
+            let g_new = self.sum_boundary();
+            self.boundary_work_erg += 0.5 * (self.boundary_sum + g_new) * (side_new - side_old);
+            self.boundary_sum = g_new;
+        }
+    }
+
+    /// The start of a step's middle: the new side, wraps and the rebuild test.
+    fn pair_phase_prologue(&mut self, p: &KickDrift, max_disp2: f64) {
+        let side_new = p.side_cm;
         self.side_cm = side_new;
         let any_wrap = self.periodic && self.aux.iter().any(|s| s.wrap != [0; 3]);
         if any_wrap {
@@ -847,7 +878,10 @@ impl Engine {
         if 2.0 * max_disp2.sqrt() + box_drift > self.skin_cm {
             self.rebuild_pair_list();
         }
-        // Pair pass: pointer rotation, twist, plastic corrections, make/break, loads.
+    }
+
+    /// The pair pass: pointer rotation, twist, plastic corrections, make/break, loads.
+    fn pair_pass(&mut self, dt: f64) {
         let ctx = PairCtx {
             c: &self.c,
             pos: &self.pos,
@@ -883,14 +917,67 @@ impl Engine {
         } else {
             pass(data);
         }
-        if self.periodic && side_new != side_old {
-            // d(KE + U)/dt = G dL/dt with G = dU/dL at fixed coordinates (`sum_boundary`),
-            // integrated with the trapezoidal rule over the step. (Reads the pair loads and
-            // positions only, which the second half kick does not change.)
-            let g_new = self.sum_boundary();
-            self.boundary_work_erg += 0.5 * (self.boundary_sum + g_new) * (side_new - side_old);
-            self.boundary_sum = g_new;
+    }
+
+    /// One thread, open box, no damping: the pair pass and the fused kicks of
+    /// [`Self::fused_kick_pass`] interleaved block by block of monomers, so that each block's
+    /// monomer state and fresh pair loads are still in cache when its kicks run. After the
+    /// pairs with i < b1 (pairs are sorted by i, and i < j) every monomer below b1 has all its
+    /// pair loads, and no later pair reads a monomer below b1: kicking [b0, b1) then is the
+    /// same arithmetic in the same order as the two separate passes (bit-identical).
+    /// Returns the next step's largest squared displacement.
+    fn pipelined_pair_and_kick_pass(&mut self, p: &KickDrift, next: &KickDrift) -> f64 {
+        debug_assert!(!p.damping && !next.damping && !self.periodic);
+        let n = self.pos.len();
+        let dt = self.config.dt_s;
+        let rate_cm_s = self.image_rate_cm_s();
+        let mut blk = PairBlock::new();
+        let mut c0 = 0usize;
+        let mut m = 0.0f64;
+        for b0 in (0..n).step_by(PIPELINE_MONOMERS) {
+            let b1 = (b0 + PIPELINE_MONOMERS).min(n);
+            let c1 = c0 + self.pairs[c0..].partition_point(|q| (q.i as usize) < b1);
+            let ctx = PairCtx {
+                c: &self.c,
+                pos: &self.pos,
+                vel: &self.vel,
+                omega: &self.omega,
+                scratch: &self.scratch,
+                side_cm: self.side_cm,
+                rate_cm_s,
+                dt_s: dt,
+                damping_g_s: self.damping_g_s,
+            };
+            for ((q, out), (damp, diss)) in self.pairs[c0..c1]
+                .chunks_mut(PAIR_BLOCK)
+                .zip(self.pair_load[c0..c1].chunks_mut(PAIR_BLOCK))
+                .zip(
+                    self.pair_damping[c0..c1]
+                        .chunks_mut(PAIR_BLOCK)
+                        .zip(self.pair_dissipated[c0..c1].chunks_mut(PAIR_BLOCK)),
+                )
+            {
+                update_pair_block(&ctx, &mut blk, q, out, damp, diss);
+            }
+            let (csr_start, csr, pl, pd, pairs) = (
+                &self.csr_start,
+                &self.csr,
+                &self.pair_load,
+                &self.pair_damping,
+                &self.pairs,
+            );
+            for k in b0..b1 {
+                let range = csr_start[k] as usize..csr_start[k + 1] as usize;
+                let (sum, imp, ang) = monomer_sum::<false>(&csr[range], pl, pd, pairs);
+                let (v, w, a) = (&mut self.vel[k], &mut self.omega[k], &mut self.aux[k]);
+                p.second_half(v, w, &sum, imp, ang, a);
+                let s = &mut self.scratch[k];
+                next.first_half(&mut self.pos[k], v, w, &sum, s, a);
+                m = m.max(s.disp.length_squared());
+            }
+            c0 = c1;
         }
+        m
     }
 
     /// Per-monomer sums of the pair loads in CSR order, fused with the second half kick; the
