@@ -109,7 +109,43 @@ impl NeighborSearch {
         let l = side_cm.unwrap_or(0.0);
         let (cells, coords) = (&self.cells, &self.coords);
         // The pairs of particles i in `range`, in (i, j, shift) order, appended to `out`.
-        let search = |range: std::ops::Range<usize>, out: &mut Vec<PairKey>| {
+        // Open box: the three cells x-1..x+1 of one (y, z) row have consecutive keys, so one
+        // binary search per row (9 per particle instead of 27) finds them all.
+        let search_open = |range: std::ops::Range<usize>, out: &mut Vec<PairKey>| {
+            for i in range {
+                let start = out.len();
+                let ci = coords[i];
+                let (x0, x1) = ((ci[0] - 1).max(0), (ci[0] + 1).min(dims[0] - 1));
+                for dz in -1..=1i64 {
+                    let z = ci[2] + dz;
+                    if z < 0 || z >= dims[2] {
+                        continue;
+                    }
+                    for dy in -1..=1i64 {
+                        let y = ci[1] + dy;
+                        if y < 0 || y >= dims[1] {
+                            continue;
+                        }
+                        let (k0, k1) = (key([x0, y, z]), key([x1, y, z]));
+                        let lo = cells.partition_point(|e| e.0 < k0);
+                        for &(kk, j) in &cells[lo..] {
+                            if kk > k1 {
+                                break;
+                            }
+                            if (j as usize) <= i {
+                                continue;
+                            }
+                            let r = pos[j as usize] - pos[i];
+                            if r.length_squared() < cut2 {
+                                out.push((i as u32, j, [0; 3]));
+                            }
+                        }
+                    }
+                }
+                out[start..].sort_unstable();
+            }
+        };
+        let search_periodic = |range: std::ops::Range<usize>, out: &mut Vec<PairKey>| {
             for i in range {
                 let start = out.len();
                 let ci = coords[i];
@@ -150,6 +186,13 @@ impl NeighborSearch {
                     }
                 }
                 out[start..].sort_unstable();
+            }
+        };
+        let search = |range: std::ops::Range<usize>, out: &mut Vec<PairKey>| {
+            if periodic {
+                search_periodic(range, out);
+            } else {
+                search_open(range, out);
             }
         };
         if n >= par_min {
