@@ -893,20 +893,7 @@ impl Engine {
             dt_s: dt,
             damping_g_s: self.damping_g_s,
         };
-        let pass = |((qs, outs), (damps, diss)): PairChunk| {
-            let mut blk = PairBlock::new();
-            for ((q, out), (damp, diss)) in qs
-                .chunks_mut(PAIR_BLOCK)
-                .zip(outs.chunks_mut(PAIR_BLOCK))
-                .zip(
-                    damps
-                        .chunks_mut(PAIR_BLOCK)
-                        .zip(diss.chunks_mut(PAIR_BLOCK)),
-                )
-            {
-                update_pair_block(&ctx, &mut blk, q, out, damp, diss);
-            }
-        };
+        let pass = |chunk: PairChunk| update_pairs(&ctx, &mut PairBlock::new(), chunk);
         let n = self.pairs.len();
         let data = (
             (&mut self.pairs[..], &mut self.pair_load[..]),
@@ -948,17 +935,14 @@ impl Engine {
                 dt_s: dt,
                 damping_g_s: self.damping_g_s,
             };
-            for ((q, out), (damp, diss)) in self.pairs[c0..c1]
-                .chunks_mut(PAIR_BLOCK)
-                .zip(self.pair_load[c0..c1].chunks_mut(PAIR_BLOCK))
-                .zip(
-                    self.pair_damping[c0..c1]
-                        .chunks_mut(PAIR_BLOCK)
-                        .zip(self.pair_dissipated[c0..c1].chunks_mut(PAIR_BLOCK)),
-                )
-            {
-                update_pair_block(&ctx, &mut blk, q, out, damp, diss);
-            }
+            let chunk = (
+                (&mut self.pairs[c0..c1], &mut self.pair_load[c0..c1]),
+                (
+                    &mut self.pair_damping[c0..c1],
+                    &mut self.pair_dissipated[c0..c1],
+                ),
+            );
+            update_pairs(&ctx, &mut blk, chunk);
             let (csr_start, csr, pl, pd, pairs) = (
                 &self.csr_start,
                 &self.csr,
@@ -1782,6 +1766,22 @@ impl KickDrift {
             *v += self.inv_m * imp;
             *w += self.inv_i * ang;
         }
+    }
+}
+
+/// [`update_pair_block`] over consecutive blocks of the pairs of `chunk`, in pair order.
+#[inline(always)]
+fn update_pairs(ctx: &PairCtx, blk: &mut PairBlock, ((qs, outs), (damps, diss)): PairChunk) {
+    for ((q, out), (damp, diss)) in qs
+        .chunks_mut(PAIR_BLOCK)
+        .zip(outs.chunks_mut(PAIR_BLOCK))
+        .zip(
+            damps
+                .chunks_mut(PAIR_BLOCK)
+                .zip(diss.chunks_mut(PAIR_BLOCK)),
+        )
+    {
+        update_pair_block(ctx, blk, q, out, damp, diss);
     }
 }
 
