@@ -154,17 +154,9 @@ impl NeighborSearch {
                         for dx in -1..=1i64 {
                             let mut c = [ci[0] + dx, ci[1] + dy, ci[2] + dz];
                             let mut shift = [0i32; 3];
-                            let mut outside = false;
                             for a in 0..3 {
-                                if periodic {
-                                    shift[a] = c[a].div_euclid(dims[a]) as i32;
-                                    c[a] = c[a].rem_euclid(dims[a]);
-                                } else if c[a] < 0 || c[a] >= dims[a] {
-                                    outside = true;
-                                }
-                            }
-                            if outside {
-                                continue;
+                                shift[a] = c[a].div_euclid(dims[a]) as i32;
+                                c[a] = c[a].rem_euclid(dims[a]);
                             }
                             let k = key(c);
                             let lo = cells.partition_point(|e| e.0 < k);
