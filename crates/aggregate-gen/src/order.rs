@@ -70,6 +70,11 @@ fn spread_bits(v: u64) -> u64 {
     x
 }
 
+/// The Morton key of a cell: the bits of x, y and z interleaved (x lowest).
+fn morton_key(x: u64, y: u64, z: u64) -> u64 {
+    spread_bits(x) | (spread_bits(y) << 1) | (spread_bits(z) << 2)
+}
+
 /// The indices of `positions_cm` in Morton order of cubic cells of side `cell_cm` counted from
 /// the lowest corner of the positions; monomers in the same cell keep their relative order.
 /// Cells beyond 2^21 per axis (an extent over 2^21 cells) share the last cell index, which
@@ -88,7 +93,7 @@ pub(crate) fn morton_order(positions_cm: &[DVec3], cell_cm: f64) -> Vec<usize> {
         let c = ((p - lo) / cell_cm)
             .floor()
             .clamp(DVec3::ZERO, DVec3::splat(max_cell));
-        spread_bits(c.x as u64) | (spread_bits(c.y as u64) << 1) | (spread_bits(c.z as u64) << 2)
+        morton_key(c.x as u64, c.y as u64, c.z as u64)
     };
     let keys: Vec<u64> = positions_cm.iter().map(|&p| key(p)).collect();
     let mut order = identity;
@@ -135,12 +140,10 @@ mod tests {
         assert_eq!(spread_bits(1), 1);
         assert_eq!(spread_bits(0b11), 0b1001);
         assert_eq!(spread_bits((1 << 21) - 1).count_ones(), 21);
-        let key =
-            |x: u64, y: u64, z: u64| spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2;
-        assert_eq!(key(1, 0, 0), 1);
-        assert_eq!(key(0, 1, 0), 2);
-        assert_eq!(key(0, 0, 1), 4);
-        assert_eq!(key(3, 3, 3), 63);
+        assert_eq!(morton_key(1, 0, 0), 1);
+        assert_eq!(morton_key(0, 1, 0), 2);
+        assert_eq!(morton_key(0, 0, 1), 4);
+        assert_eq!(morton_key(3, 3, 3), 63);
     }
 
     /// A shuffled 8 x 8 x 8 lattice (one point per cell) comes back as a permutation in which
