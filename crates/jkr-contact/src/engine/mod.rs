@@ -747,24 +747,31 @@ impl Engine {
         let mut max_disp2 = self.first_half_pass(&p);
         for k in 0..n {
             if k + 1 == n {
-                self.pair_phase(&p, side_old, max_disp2);
-                self.second_half_pass(&p);
+                if pipeline {
+                    // The last step stores its sums for the next call's first half kick.
+                    self.pair_phase_prologue(&p, max_disp2);
+                    self.pipelined_pair_and_kick_pass(&p, None);
+                } else {
+                    self.pair_phase(&p, side_old, max_disp2);
+                    self.second_half_pass(&p);
+                }
                 self.finish_step();
                 break;
             }
             // The next step's box update and kick parameters read only the side and rate,
             // which the second half kick does not touch.
-            if pipeline {
+            let (p_next, side_next) = if pipeline {
                 self.pair_phase_prologue(&p, max_disp2);
                 let (p_next, side_next) = self.kick_params();
-                max_disp2 = self.pipelined_pair_and_kick_pass(&p, &p_next);
-                (p, side_old) = (p_next, side_next);
+                max_disp2 = self.pipelined_pair_and_kick_pass(&p, Some(&p_next));
+                (p_next, side_next)
             } else {
                 self.pair_phase(&p, side_old, max_disp2);
                 let (p_next, side_next) = self.kick_params();
                 max_disp2 = self.fused_kick_pass(&p, &p_next);
-                (p, side_old) = (p_next, side_next);
-            }
+                (p_next, side_next)
+            };
+            (p, side_old) = (p_next, side_next);
             self.finish_step();
         }
     }
@@ -912,9 +919,13 @@ impl Engine {
     /// pairs with i < b1 (pairs are sorted by i, and i < j) every monomer below b1 has all its
     /// pair loads, and no later pair reads a monomer below b1: kicking [b0, b1) then is the
     /// same arithmetic in the same order as the two separate passes (bit-identical).
-    /// Returns the next step's largest squared displacement.
-    fn pipelined_pair_and_kick_pass(&mut self, p: &KickDrift, next: &KickDrift) -> f64 {
-        debug_assert!(!p.damping && !next.damping && !self.periodic);
+    ///
+    /// `next`: the next step's kick parameters, or `None` in the last step of `run`, which
+    /// stores the sums for the next call's first half kick instead (the same arithmetic as
+    /// [`Self::second_half_pass`]). Returns the next step's largest squared displacement (0
+    /// without `next`).
+    fn pipelined_pair_and_kick_pass(&mut self, p: &KickDrift, next: Option<&KickDrift>) -> f64 {
+        debug_assert!(!p.damping && !next.is_some_and(|q| q.damping) && !self.periodic);
         let n = self.pos.len();
         let dt = self.config.dt_s;
         let rate_cm_s = self.image_rate_cm_s();
@@ -955,9 +966,13 @@ impl Engine {
                 let (sum, imp, ang) = monomer_sum::<false>(&csr[range], pl, pd, pairs);
                 let (v, w, a) = (&mut self.vel[k], &mut self.omega[k], &mut self.aux[k]);
                 p.second_half(v, w, &sum, imp, ang, a);
-                let s = &mut self.scratch[k];
-                next.first_half(&mut self.pos[k], v, w, &sum, s, a);
-                m = m.max(s.disp.length_squared());
+                if let Some(next) = next {
+                    let s = &mut self.scratch[k];
+                    next.first_half(&mut self.pos[k], v, w, &sum, s, a);
+                    m = m.max(s.disp.length_squared());
+                } else {
+                    self.load[k] = sum;
+                }
             }
             c0 = c1;
         }
