@@ -61,17 +61,59 @@ const D_BREAK: usize = 3;
 
 /// One candidate pair of the pair list (closer than 2 r0 + skin at the last rebuild),
 /// with its contact state if the two monomers are in contact.
+///
+/// 72 bytes: the contact flag and the image shift share the word of i and j (an
+/// `Option<ContactState>` adds an 8-byte tag, and i32 shifts 12 bytes: 88 in all); the pair
+/// pass reads and writes every record once per step.
 #[derive(Debug, Clone, Copy)]
 struct Pair {
     i: u32,
     j: u32,
-    shift: [i32; 3],
-    contact: Option<ContactState>,
+    /// Image of j: x_j + shift L. Positions are wrapped into [0, L) and a pair is shorter
+    /// than L/2 (the box is at least two cutoffs), so each component is -1, 0 or 1.
+    shift: [i8; 3],
+    in_contact: bool,
+    /// The contact state; meaningless unless `in_contact`.
+    state: ContactState,
 }
 
+const _: () = assert!(std::mem::size_of::<Pair>() == 72);
+
 impl Pair {
+    fn new((i, j, shift): PairKey) -> Self {
+        debug_assert!(shift.iter().all(|s| (-1..=1).contains(s)));
+        Self {
+            i,
+            j,
+            shift: shift.map(|s| s as i8),
+            in_contact: false,
+            state: ContactState::fresh(DVec3::X),
+        }
+    }
+
     fn key(&self) -> PairKey {
-        (self.i, self.j, self.shift)
+        (self.i, self.j, self.shift_i32())
+    }
+
+    fn shift_i32(&self) -> [i32; 3] {
+        self.shift.map(i32::from)
+    }
+
+    #[inline(always)]
+    fn contact(&self) -> Option<&ContactState> {
+        self.in_contact.then_some(&self.state)
+    }
+
+    #[inline(always)]
+    fn contact_mut(&mut self) -> Option<&mut ContactState> {
+        self.in_contact.then_some(&mut self.state)
+    }
+
+    fn set_contact(&mut self, st: Option<ContactState>) {
+        self.in_contact = st.is_some();
+        if let Some(st) = st {
+            self.state = st;
+        }
     }
 }
 
@@ -410,11 +452,11 @@ impl Engine {
                     delta_cm: delta,
                     min_cm: -self.c.delta_c_cm,
                 })?;
-            self.pairs[k].contact = Some(ContactState {
+            self.pairs[k].set_contact(Some(ContactState {
                 n_i: r.n_i,
                 n_j: r.n_j,
                 twist_rad: r.twist_rad,
-            });
+            }));
         }
         Ok(())
     }
@@ -435,12 +477,12 @@ impl Engine {
     fn create_touching_contacts(&mut self) -> Result<(), EngineError> {
         for k in 0..self.pairs.len() {
             let p = self.pairs[k];
-            let r = self.separation(p.i as usize, p.j as usize, p.shift);
+            let r = self.separation(p.i as usize, p.j as usize, p.shift_i32());
             let d = r.length();
             let delta = 2.0 * self.c.r0_cm - d;
             self.check_overlap(p.i as usize, p.j as usize, delta)?;
-            if p.contact.is_none() && delta >= 0.0 {
-                self.pairs[k].contact = Some(ContactState::fresh(r / d));
+            if !p.in_contact && delta >= 0.0 {
+                self.pairs[k].set_contact(Some(ContactState::fresh(r / d)));
             }
         }
         Ok(())
@@ -468,7 +510,7 @@ impl Engine {
             .zip(self.pair_damping.iter_mut())
         {
             // The same arithmetic as the pair pass (bit-identical restarts).
-            (*out, *damp) = match p.contact {
+            (*out, *damp) = match p.contact().copied() {
                 Some(st) => {
                     let r = separation_of(&ctx, p);
                     let d = r.length_squared().sqrt();
@@ -549,7 +591,7 @@ impl Engine {
                     // A pair that left the cutoff: keep it if still in contact (cannot happen
                     // while skin > delta_c, kept for robustness), else fold its tallies.
                     let o = old[a];
-                    if o.contact.is_some() {
+                    if o.in_contact {
                         self.pairs_spare.push(o);
                         self.pair_load_spare.push(self.pair_load[a]);
                         self.pair_damping_spare.push(self.pair_damping[a]);
@@ -562,13 +604,7 @@ impl Engine {
                     a += 1;
                 }
                 std::cmp::Ordering::Greater => {
-                    let (i, j, shift) = new[b];
-                    self.pairs_spare.push(Pair {
-                        i,
-                        j,
-                        shift,
-                        contact: None,
-                    });
+                    self.pairs_spare.push(Pair::new(new[b]));
                     self.pair_load_spare.push(PairLoad::default());
                     self.pair_damping_spare.push(DVec3::ZERO);
                     self.pair_dissipated_spare.push([0.0; 4]);
@@ -689,7 +725,7 @@ impl Engine {
                 .iter()
                 .zip(&loads[r])
                 .map(|(p, q)| {
-                    if p.contact.is_none() {
+                    if !p.in_contact {
                         0.0
                     } else if affine {
                         let (i, j) = (p.i as usize, p.j as usize);
@@ -866,7 +902,7 @@ impl Engine {
             for q in &mut self.pairs {
                 let (wi, wj) = (sc[q.i as usize].wrap, sc[q.j as usize].wrap);
                 for a in 0..3 {
-                    q.shift[a] += wi[a] as i32 - wj[a] as i32;
+                    q.shift[a] += wi[a] - wj[a];
                 }
             }
             let par = self.parallel_particles();
@@ -1097,10 +1133,10 @@ impl Engine {
         self.pairs
             .iter()
             .filter_map(|p| {
-                p.contact.map(|s| ContactRecord {
+                p.contact().map(|s| ContactRecord {
                     i: p.i as usize,
                     j: p.j as usize,
-                    shift: p.shift,
+                    shift: p.shift_i32(),
                     n_i: s.n_i,
                     n_j: s.n_j,
                     twist_rad: s.twist_rad,
@@ -1115,14 +1151,14 @@ impl Engine {
         out.extend(
             self.pairs
                 .iter()
-                .filter(|p| p.contact.is_some())
+                .filter(|p| p.in_contact)
                 .map(|p| (p.i, p.j)),
         );
     }
 
     /// Number of contacts.
     pub fn contact_count(&self) -> usize {
-        self.pairs.iter().filter(|p| p.contact.is_some()).count()
+        self.pairs.iter().filter(|p| p.in_contact).count()
     }
 
     /// Number of monomers.
@@ -1277,7 +1313,7 @@ impl Engine {
             for q in &mut self.pairs {
                 let (wi, wj) = (sc[q.i as usize].wrap, sc[q.j as usize].wrap);
                 for a in 0..3 {
-                    q.shift[a] += wi[a] as i32 - wj[a] as i32;
+                    q.shift[a] += wi[a] - wj[a];
                 }
             }
         }
@@ -1341,8 +1377,8 @@ impl Engine {
             for (a, b) in d.iter_mut().zip(pd) {
                 *a += b;
             }
-            if let Some(st) = p.contact {
-                let r = self.separation(p.i as usize, p.j as usize, p.shift);
+            if let Some(st) = p.contact() {
+                let r = self.separation(p.i as usize, p.j as usize, p.shift_i32());
                 let dist = r.length();
                 let x = pair::normal_force(c, 2.0 * c.r0_cm - dist).a_over_a0;
                 l.stored_normal_erg += pair::normal_energy_erg(c, x);
@@ -1379,8 +1415,8 @@ impl Engine {
             .zip(&self.pair_load)
             .zip(&self.pair_damping)
         {
-            if p.contact.is_some() {
-                let r_ij = -self.separation(p.i as usize, p.j as usize, p.shift);
+            if p.in_contact {
+                let r_ij = -self.separation(p.i as usize, p.j as usize, p.shift_i32());
                 vir += r_ij.dot(q.force_i + *fd);
             }
         }
@@ -1396,7 +1432,7 @@ fn check_k_n(k_n: f64) -> Result<(), EngineError> {
 }
 
 #[inline(always)]
-fn shift_of(s: [i32; 3], side_cm: f64) -> DVec3 {
+fn shift_of(s: [i8; 3], side_cm: f64) -> DVec3 {
     DVec3::new(s[0] as f64, s[1] as f64, s[2] as f64) * side_cm
 }
 
@@ -1645,7 +1681,7 @@ fn monomer_sum<const DAMPING: bool>(
         // Without damping every damping force is zero: not read.
         let fd = if DAMPING { pd[k] } else { DVec3::ZERO };
         let is_i = e & 1 == 0;
-        if q.event_k == 0.0 || pairs[k].contact.is_some() {
+        if q.event_k == 0.0 || pairs[k].in_contact {
             // Without damping every damping_i is zero: skip the sum.
             if is_i {
                 acc.force += q.force_i;
@@ -1902,7 +1938,7 @@ fn update_pair_block(
     for k in 0..n {
         live[k] = false;
         let q = &mut qs[k];
-        let Some(st) = q.contact.as_ref() else {
+        let Some(st) = q.contact() else {
             // Contact creation at delta >= 0 (physics.md §1.2).
             if d2[k] > two_r0 * two_r0 {
                 outs[k] = PairLoad::default();
@@ -1935,7 +1971,7 @@ fn update_pair_block(
         if !live[k] {
             continue;
         }
-        let Some(st) = qs[k].contact.as_mut() else {
+        let Some(st) = qs[k].contact_mut() else {
             continue;
         };
         let ek = e[k];
@@ -1965,7 +2001,7 @@ fn update_pair_block(
             pair::contact_radius_sqrt(dn[k])
         };
         let f_n = pair::force_from_sqrt_ratio_dyn(c, yk);
-        let Some(st) = &qs[k].contact else {
+        let Some(st) = qs[k].contact() else {
             continue;
         };
         outs[k] = contact_loads(c, st, e[k], inv_d[k], f_n, &parts[k]);
@@ -1993,7 +2029,7 @@ fn make_contact(
     let inv_d = 1.0 / d;
     let e = r * inv_d;
     let st = ContactState::fresh(e);
-    q.contact = Some(st);
+    q.set_contact(Some(st));
     let mut load = evaluate(c, &st, e, d, inv_d, &st.spring_parts(c, e));
     *damp = damping_force(ctx, i, j, q.shift, e);
     // Approach speed over the step (the drift used the mid-step velocities).
@@ -2022,11 +2058,11 @@ fn break_contact(
 ) {
     let c = ctx.c;
     let (i, j) = (q.i as usize, q.j as usize);
-    let Some(st) = q.contact else { return };
+    let Some(&st) = q.contact() else { return };
     // Breaking: the remaining stored energy is dissipated (physics.md §1.6).
     let springs = st.spring_energies(c, e).total_erg();
     dissipated_erg[D_BREAK] += pair::normal_energy_erg(c, crate::jkr::X_BREAK) + springs;
-    q.contact = None;
+    q.set_contact(None);
     let delta = 2.0 * c.r0_cm - d;
     let dt = ctx.dt_s;
     let u_sep = (ctx.vel[j] + shift_of(q.shift, ctx.rate_cm_s) - ctx.vel[i]).dot(e);
@@ -2074,7 +2110,7 @@ fn rotate_pointer(q: DQuat, v: DVec3) -> DVec3 {
 /// F_i = -k_n (m0/t_c) [(v_i - v_j').e] e with the image velocity v_j' = v_j + n dL/dt
 /// (physics.md §2, §3.1).
 #[inline(always)]
-fn damping_force(ctx: &PairCtx, i: usize, j: usize, shift: [i32; 3], e: DVec3) -> DVec3 {
+fn damping_force(ctx: &PairCtx, i: usize, j: usize, shift: [i8; 3], e: DVec3) -> DVec3 {
     if ctx.damping_g_s > 0.0 {
         let v_rel = ctx.vel[j] + shift_of(shift, ctx.rate_cm_s) - ctx.vel[i];
         (ctx.damping_g_s * v_rel.dot(e)) * e
