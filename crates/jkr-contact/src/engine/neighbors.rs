@@ -1,8 +1,9 @@
 //! Cell-list neighbour search: all pairs closer than a cutoff, open or periodic.
 //!
-//! Cells are at least one cutoff wide. Particles are sorted by cell key (no hashing: a sorted
-//! key array and binary search over it), so sparse aggregates in open space need memory
-//! only for occupied cells. Periodic boxes with fewer than three cells per side fall back to
+//! Cells are at least one cutoff wide. Particles are sorted by cell key (no hashing): with at
+//! most 16 cells per particle by a counting sort into a dense cell -> start table; sparser
+//! grids (fractal aggregates in open space, whose bounding box is mostly empty) keep a
+//! sorted key array with binary searches, so they need memory only for occupied cells. Periodic boxes with fewer than three cells per side fall back to
 //! a direct search over all pairs and all 27 images.
 //!
 //! From 4096 particles the cell sort and the per-particle search run in parallel (blocks of
@@ -15,6 +16,10 @@ use rayon::prelude::*;
 const PAR_MIN_PARTICLES: usize = 4096;
 /// Particles per block of the parallel search.
 const SEARCH_BLOCK: usize = 1024;
+/// Grids of at most this many cells per particle get a dense cell -> start table (counting
+/// sort, one table lookup per row of cells); sparser ones (fractal aggregates, whose bounding
+/// box is mostly empty) a sorted key array and binary searches.
+const DENSE_CELLS_PER_PARTICLE: usize = 16;
 
 /// Key of a candidate pair: i < j, image cell of j seen from i.
 pub(crate) type PairKey = (u32, u32, [i32; 3]);
@@ -24,6 +29,8 @@ pub(crate) type PairKey = (u32, u32, [i32; 3]);
 pub(crate) struct NeighborSearch {
     /// (cell key, particle) sorted by key.
     cells: Vec<(u64, u32)>,
+    /// Dense grids: `cells` index of the first particle of each cell key (and the end).
+    starts: Vec<u32>,
     /// Per-particle cell coordinates.
     coords: Vec<[i64; 3]>,
 }
@@ -32,6 +39,7 @@ impl NeighborSearch {
     /// Heap bytes held by the buffers.
     pub(crate) fn memory_bytes(&self) -> usize {
         self.cells.capacity() * std::mem::size_of::<(u64, u32)>()
+            + self.starts.capacity() * std::mem::size_of::<u32>()
             + self.coords.capacity() * std::mem::size_of::<[i64; 3]>()
     }
 
@@ -99,18 +107,49 @@ impl NeighborSearch {
             self.coords.push(c);
             self.cells.push((key(c), k as u32));
         }
-        // (key, index) pairs are unique: the parallel sort gives the serial order.
-        if n >= par_min {
+        let n_cells = dims.iter().map(|&d| d as u128).product::<u128>();
+        let dense = n_cells <= (DENSE_CELLS_PER_PARTICLE * n) as u128;
+        self.starts.clear();
+        if dense {
+            // Counting sort: within a cell the particles stay in index order, which is the
+            // (key, index) order of the comparison sort below.
+            let n_cells = n_cells as usize;
+            self.starts.resize(n_cells + 1, 0);
+            for &(k, _) in &self.cells {
+                self.starts[k as usize + 1] += 1;
+            }
+            for c in 0..n_cells {
+                self.starts[c + 1] += self.starts[c];
+            }
+            let mut sorted = vec![(0u64, 0u32); n];
+            let mut next = self.starts.clone();
+            for &(k, i) in &self.cells {
+                sorted[next[k as usize] as usize] = (k, i);
+                next[k as usize] += 1;
+            }
+            self.cells = sorted;
+        } else if n >= par_min {
+            // (key, index) pairs are unique: the parallel sort gives the serial order.
             self.cells.par_sort_unstable();
         } else {
             self.cells.sort_unstable();
         }
         let periodic = side_cm.is_some();
         let l = side_cm.unwrap_or(0.0);
-        let (cells, coords) = (&self.cells, &self.coords);
+        let (cells, starts, coords) = (&self.cells, &self.starts, &self.coords);
+        // The entries of `cells` with keys k0..=k1 (a row of consecutive cells).
+        let cell_range = |k0: u64, k1: u64| -> &[(u64, u32)] {
+            if dense {
+                &cells[starts[k0 as usize] as usize..starts[k1 as usize + 1] as usize]
+            } else {
+                let lo = cells.partition_point(|e| e.0 < k0);
+                let len = cells[lo..].partition_point(|e| e.0 <= k1);
+                &cells[lo..lo + len]
+            }
+        };
         // The pairs of particles i in `range`, in (i, j, shift) order, appended to `out`.
         // Open box: the three cells x-1..x+1 of one (y, z) row have consecutive keys, so one
-        // binary search per row (9 per particle instead of 27) finds them all.
+        // lookup per row (9 per particle instead of 27) finds them all.
         let search_open = |range: std::ops::Range<usize>, out: &mut Vec<PairKey>| {
             for i in range {
                 let start = out.len();
@@ -127,11 +166,7 @@ impl NeighborSearch {
                             continue;
                         }
                         let (k0, k1) = (key([x0, y, z]), key([x1, y, z]));
-                        let lo = cells.partition_point(|e| e.0 < k0);
-                        for &(kk, j) in &cells[lo..] {
-                            if kk > k1 {
-                                break;
-                            }
+                        for &(_, j) in cell_range(k0, k1) {
                             if (j as usize) <= i {
                                 continue;
                             }
@@ -159,13 +194,9 @@ impl NeighborSearch {
                                 c[a] = c[a].rem_euclid(dims[a]);
                             }
                             let k = key(c);
-                            let lo = cells.partition_point(|e| e.0 < k);
                             let sh =
                                 DVec3::new(shift[0] as f64, shift[1] as f64, shift[2] as f64) * l;
-                            for &(kk, j) in &cells[lo..] {
-                                if kk != k {
-                                    break;
-                                }
+                            for &(_, j) in cell_range(k, k) {
                                 if (j as usize) <= i {
                                     continue;
                                 }
@@ -243,6 +274,35 @@ mod tests {
         v
     }
 
+    /// Two blobs far apart: a grid with far more than 16 cells per particle (the sorted-key
+    /// search), open and periodic (the second blob across the x faces from the first).
+    #[test]
+    fn sparse_grid_search_matches_brute_force() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+        let mut blob = |c: DVec3, n: usize| -> Vec<DVec3> {
+            (0..n)
+                .map(|_| c + DVec3::new(rng.random(), rng.random(), rng.random()) * 8.0)
+                .collect()
+        };
+        let a = blob(DVec3::ZERO, 200);
+        let mut pos = a.clone();
+        pos.extend(blob(DVec3::splat(91.99), 200));
+        let mut ns = NeighborSearch::default();
+        let mut out = Vec::new();
+        ns.find_pairs(&pos, None, 1.3, &mut out);
+        assert!(ns.starts.is_empty(), "dense table for a sparse grid");
+        assert!(out.len() > 300);
+        assert_eq!(out, brute_open(&pos, 1.3));
+        let mut pos = a;
+        pos.extend(blob(DVec3::new(91.99, 0.0, 0.0), 200));
+        ns.find_pairs(&pos, Some(100.0), 1.3, &mut out);
+        assert!(ns.starts.is_empty());
+        let mut want = Vec::new();
+        brute_force_periodic(&pos, 100.0, 1.3 * 1.3, &mut want);
+        assert_eq!(out, want);
+        assert!(out.iter().any(|p| p.2 != [0; 3]));
+    }
+
     #[test]
     fn cell_search_matches_brute_force() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
@@ -252,6 +312,7 @@ mod tests {
         let mut ns = NeighborSearch::default();
         let mut out = Vec::new();
         ns.find_pairs(&pos, None, 1.3, &mut out);
+        assert!(!ns.starts.is_empty(), "no dense table for a dense grid");
         assert_eq!(out, brute_open(&pos, 1.3));
         ns.find_pairs(&pos, Some(10.0), 1.3, &mut out);
         let mut want = Vec::new();
