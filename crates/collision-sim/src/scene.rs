@@ -228,26 +228,40 @@ pub(crate) fn min_cross_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
     for (k, p) in a.iter().enumerate() {
         grid.entry(key(p)).or_default().push(k);
     }
-    let mut best = f64::INFINITY;
-    for q in b {
+    // Shell r around q's cell: every point of `a` in it, best distance so far.
+    let shell = |q: &DVec3, r: i64, best: &mut f64| {
         let (x, y, z) = key(q);
-        // Search growing shells until the best distance is certainly found.
-        let mut r = 0i64;
-        loop {
-            for dx in -r..=r {
-                for dy in -r..=r {
-                    for dz in -r..=r {
-                        if dx.abs().max(dy.abs()).max(dz.abs()) != r {
-                            continue;
-                        }
-                        if let Some(list) = grid.get(&(x + dx, y + dy, z + dz)) {
-                            for &k in list {
-                                best = best.min(a[k].distance(*q));
-                            }
+        for dx in -r..=r {
+            for dy in -r..=r {
+                for dz in -r..=r {
+                    if dx.abs().max(dy.abs()).max(dz.abs()) != r {
+                        continue;
+                    }
+                    if let Some(list) = grid.get(&(x + dx, y + dy, z + dz)) {
+                        for &k in list {
+                            *best = best.min(a[k].distance(*q));
                         }
                     }
                 }
             }
+        }
+    };
+    // First the 27 cells around every point: pebbles placed for a collision touch, so this
+    // usually finds the minimum (any pair closer than one cell is in them) and bounds the
+    // shell search below; in `b`'s order alone the first points would search far shells.
+    let mut best = f64::INFINITY;
+    for q in b {
+        shell(q, 0, &mut best);
+        shell(q, 1, &mut best);
+    }
+    if best <= cell {
+        return best;
+    }
+    for q in b {
+        // Search growing shells until the best distance is certainly found.
+        let mut r = 0i64;
+        loop {
+            shell(q, r, &mut best);
             if (r as f64) * cell >= best || r > 64 {
                 break;
             }
@@ -285,6 +299,29 @@ pub(crate) mod tests {
             (sq - DVec3::splat(1.0 / 3.0)).abs().max_element() < 0.02,
             "{sq}"
         );
+    }
+
+    /// The grid search equals the brute-force minimum over all pairs (exact: both take the
+    /// same distances), for clouds that nearly touch (the 27-cell pass alone) and for clouds
+    /// far apart (the growing shells).
+    #[test]
+    fn min_cross_distance_matches_brute_force() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = Pcg64::seed_from_u64(12);
+        let mut cloud = |c: DVec3| -> Vec<DVec3> {
+            (0..300)
+                .map(|_| c + DVec3::new(rng.random(), rng.random(), rng.random()) * 10.0)
+                .collect()
+        };
+        for offset in [9.5, 10.2, 25.0, 60.0] {
+            let a = cloud(DVec3::ZERO);
+            let b = cloud(DVec3::new(offset, 3.0, -2.0));
+            let brute = a
+                .iter()
+                .flat_map(|p| b.iter().map(move |q| p.distance(*q)))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(min_cross_distance(&a, &b), brute, "offset {offset}");
+        }
     }
 
     #[test]
