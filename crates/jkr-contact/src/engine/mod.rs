@@ -69,8 +69,10 @@ const D_BREAK: usize = 3;
 struct Pair {
     i: u32,
     j: u32,
-    /// Image of j: x_j + shift L. Positions are wrapped into [0, L) and a pair is shorter
-    /// than L/2 (the box is at least two cutoffs), so each component is -1, 0 or 1.
+    /// Image of j: x_j + shift L. Positions are wrapped into [0, L) and a candidate pair is
+    /// shorter than L/2 (the box is at least two cutoffs), so the neighbour search gives -1,
+    /// 0 or 1; wraps keep a pair's image, and only a contact kept across a large jump of the
+    /// side (`set_box_side`, whose per-monomer wrap is an i8 too) can carry more.
     shift: [i8; 3],
     in_contact: bool,
     /// The contact state; meaningless unless `in_contact`.

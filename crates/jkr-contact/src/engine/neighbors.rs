@@ -3,11 +3,13 @@
 //! Cells are at least one cutoff wide. Particles are sorted by cell key (no hashing): with at
 //! most 16 cells per particle by a counting sort into a dense cell -> start table; sparser
 //! grids (fractal aggregates in open space, whose bounding box is mostly empty) keep a
-//! sorted key array with binary searches, so they need memory only for occupied cells. Periodic boxes with fewer than three cells per side fall back to
-//! a direct search over all pairs and all 27 images.
+//! sorted key array with binary searches, so they need memory only for occupied cells.
+//! Periodic boxes with fewer than three cells per side fall back to a direct search over all
+//! pairs and all 27 images.
 //!
-//! From 4096 particles the cell sort and the per-particle search run in parallel (blocks of
-//! particles concatenated in order): the same list as the serial search for any thread count.
+//! From 4096 particles the sparse grids' comparison sort and the per-particle search run in
+//! parallel (blocks of particles concatenated in order): the same list as the serial search
+//! for any thread count.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -293,6 +295,14 @@ mod tests {
         assert!(ns.starts.is_empty(), "dense table for a sparse grid");
         assert!(out.len() > 300);
         assert_eq!(out, brute_open(&pos, 1.3));
+        // The parallel sort and search (from 0 particles) on 2 threads: the same list.
+        let mut par = Vec::new();
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| NeighborSearch::default().find_pairs_from(&pos, None, 1.3, &mut par, 0));
+        assert_eq!(par, out);
         let mut pos = a;
         pos.extend(blob(DVec3::new(91.99, 0.0, 0.0), 200));
         ns.find_pairs(&pos, Some(100.0), 1.3, &mut out);
