@@ -432,6 +432,13 @@ impl ContactModel {
                 // (phi_e near phi_max) finish by bisecting the bit patterns of x itself.
                 return Ok(Some(self.bisect_bits(x_lo, x_hi, target)));
             }
+            if next.exp().min(x_max) == x {
+                // The step moves t but not x: near x = 1 the doubles of t = ln x are far finer
+                // than those of x, and where v0 is steep (close packing just below x = 1,
+                // d ln v0/d ln x ~ 1e16) Newton creeps by one double of t per iteration.
+                // Bisect the bit patterns of x (from 0 when no lower bracket is known yet).
+                return Ok(Some(self.bisect_bits(x_lo, x_hi, target)));
+            }
             t = next;
         }
         Err(ModelError::NoConvergence {

@@ -45,6 +45,10 @@ proptest! {
 
     /// v0(a/r_p(v0)) == v0 to 1e-10 relative (issue 5) for v0 in [1e-8, 1e5] cm/s,
     /// phi_s in [1e-3, phi_max(1 - 1e-6)], C in [0.3, 10]; saturated only beyond v0_max.
+    /// Near phi_max the bound widens by the conditioning of v0 itself: Eq. 14's bracket
+    /// 1/phi_s - 1/phi_max amplifies one ulp by A = phi_max/(phi_max - phi_s), and the solver
+    /// cannot reproduce v0 better than it can evaluate it (16 ulp x A; a 20 000-case run
+    /// found 1.4e-10 at phi_s = phi_max (1 - 2.2e-6), A = 4.5e5).
     #[test]
     fn round_trip_model_1(ice: bool, phi_s in phi_s_strategy(), lv in -8.0f64..5.0, c in log_uniform(0.3, 10.0)) {
         let m = build(ice, phi_s, c, false).unwrap();
@@ -60,7 +64,8 @@ proptest! {
         } else {
             prop_assert!(v0 <= sat.v0_max_cm_s);
             let back = m.v0_cm_s(s.a_over_rp).unwrap();
-            prop_assert!((back / v0 - 1.0).abs() <= 1e-10, "v0 {} -> x {} -> {}", v0, s.a_over_rp, back);
+            let tol = 1e-10 + 16.0 * f64::EPSILON * PHI_MAX / (PHI_MAX - phi_s);
+            prop_assert!((back / v0 - 1.0).abs() <= tol, "v0 {} -> x {} -> {}", v0, s.a_over_rp, back);
         }
     }
 
@@ -93,9 +98,11 @@ proptest! {
         let v0 = m.v0_cm_s(x).unwrap();
         let s = m.contact(v0).unwrap();
         prop_assert!(!s.saturated);
-        // |d ln x| = |d ln v0| / slope, slope >= 2; the solver stops at |d ln v0| <= 1e-13, and
-        // v0 is evaluated to 8 ulp times the cancellation factor of Eq. 14's bracket.
-        let rounding_v0 = 8.0 * f64::EPSILON * PHI_MAX / (PHI_MAX - phi_s);
+        // |d ln x| = |d ln v0| / slope, slope >= 2; the solver stops at a computed
+        // |d ln v0| <= 1e-13, and ln v0 is evaluated to 8 ulp times the cancellation factor of
+        // Eq. 14's bracket plus the rounding of its log terms, as large as 3 |ln x| (a
+        // 20 000-case run found 5.2e-14 at x = 7e-5, slope 2, above the bound without them).
+        let rounding_v0 = 8.0 * f64::EPSILON * (PHI_MAX / (PHI_MAX - phi_s) + 1.0 + 3.0 * x.ln().abs());
         let tol = ((1e-13 + rounding_v0) / m.log_slope(x).unwrap()).max(8.0 * f64::EPSILON);
         prop_assert!((s.a_over_rp / x - 1.0).abs() <= tol, "x {} -> v0 {} -> {}", x, v0, s.a_over_rp);
     }
@@ -157,6 +164,31 @@ proptest! {
         prop_assert!(below.a_over_rp <= x && above.a_over_rp == x);
         let is_saturated = matches!(m.a_over_rp(sat.v0_max_cm_s * 2.0), Err(ModelError::Saturated { .. }));
         prop_assert!(is_saturated);
+    }
+}
+
+/// Regression (a proptest case from CI): close packing just below a/r_p = 1 (phi_s = 0.2538,
+/// C = 2.184: a/r_p_max = 1 - 7.5e-10, d ln v0/d ln x ~ 1e16 there). The inverse at
+/// v0_max (1 - 1e-9) used to creep by one double of ln x per Newton step (those doubles are
+/// ~1e-25 apart, x's 1e-16) and gave up after 200; the root lies between the last two
+/// doubles of x, so the answer is a/r_p_max itself, unsaturated.
+#[test]
+fn inverse_converges_where_ln_x_is_finer_than_x() {
+    for ice in [true, false] {
+        let m = ContactModel::new(&material(ice), 0.25380051933814274)
+            .unwrap()
+            .with_c(2.1843002666409297)
+            .unwrap();
+        let sat = m.saturation();
+        assert_eq!(sat.kind, SaturationKind::ClosePacking);
+        assert!(1.0 - sat.a_over_rp_max < 1e-9);
+        let below = m.contact(sat.v0_max_cm_s * (1.0 - 1e-9)).unwrap();
+        assert!(!below.saturated);
+        assert_eq!(below.a_over_rp, sat.a_over_rp_max);
+        // A target a few doubles of x further down is found to the double.
+        let x = f64::from_bits(sat.a_over_rp_max.to_bits() - 8);
+        let v0 = m.v0_cm_s(x).unwrap();
+        assert_eq!(m.contact(v0).unwrap().a_over_rp, x);
     }
 }
 
