@@ -104,6 +104,51 @@ fn restart_from_records_is_bit_identical() {
     assert_eq!(a.contacts(), b.contacts());
 }
 
+/// The pair pass renormalises the contact pointers only to first order (n (3 - |n|^2)/2,
+/// branch-free): over a long spinning run they stay unit to rounding (the error is squared
+/// every step, so it cannot accumulate), and records off unit by up to the accepted 1e-6
+/// are normalised on input, so they come out unit too.
+#[test]
+fn contact_pointers_stay_unit() {
+    let m = Material::ice();
+    let c = m.constants().unwrap();
+    let unit_err = |e: &Engine| {
+        e.contacts()
+            .iter()
+            .flat_map(|r| [r.n_i, r.n_j])
+            .map(|n| (n.length() - 1.0).abs())
+            .fold(0.0f64, f64::max)
+    };
+    // 300 cm/s and spins of 300 cm/s / r0: about 1e-4 rad per step, 0.3 rad over the run.
+    let mut a = cluster(&m, 300, 21, 300.0, 0.0);
+    a.run(3000);
+    assert!(a.contact_count() > 200);
+    // 4 ulp: one rounding of the rotation plus one of the renormalisation, with margin.
+    assert!(unit_err(&a) <= 4.0 * f64::EPSILON, "{}", unit_err(&a));
+    // Records 3e-7 off unit (accepted: within 1e-6) are normalised on input.
+    let records: Vec<ContactRecord> = a
+        .contacts()
+        .into_iter()
+        .map(|r| ContactRecord {
+            n_i: r.n_i * (1.0 + 3e-7),
+            n_j: r.n_j * (1.0 - 3e-7),
+            ..r
+        })
+        .collect();
+    let mut b = Engine::new(
+        &m,
+        a.positions().to_vec(),
+        a.velocities().to_vec(),
+        a.angular_velocities().to_vec(),
+        records,
+        EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
+    )
+    .unwrap();
+    assert!(unit_err(&b) <= 2.0 * f64::EPSILON, "{}", unit_err(&b));
+    b.run(100);
+    assert!(unit_err(&b) <= 4.0 * f64::EPSILON, "{}", unit_err(&b));
+}
+
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 32,

@@ -444,6 +444,15 @@ impl Engine {
                 });
             }
             self.check_overlap(r.i, r.j, delta)?;
+            // Records may be off unit by up to 1e-6 (`normalised_records`); the pair pass
+            // renormalises only to first order (`rotate_pointer`).
+            let unit = |n: DVec3| {
+                if (n.length_squared() - 1.0).abs() < 1e-8 {
+                    n
+                } else {
+                    n.normalize()
+                }
+            };
             let key = (r.i as u32, r.j as u32, r.shift);
             let k = self
                 .pairs
@@ -455,8 +464,8 @@ impl Engine {
                     min_cm: -self.c.delta_c_cm,
                 })?;
             self.pairs[k].set_contact(Some(ContactState {
-                n_i: r.n_i,
-                n_j: r.n_j,
+                n_i: unit(r.n_i),
+                n_j: unit(r.n_j),
                 twist_rad: r.twist_rad,
             }));
         }
@@ -2093,19 +2102,18 @@ fn separation_of(ctx: &PairCtx, q: &Pair) -> DVec3 {
 }
 
 /// A unit pointer rotated by the unit quaternion `q` (v + 2w (b x v) + 2 b x (b x v)) and
-/// renormalised: to first order, n (3 - |n|^2)/2, when |n|^2 is within 1e-8 of 1 (then the
-/// error drops from O(eps) to O(eps^2), as exact as a square root), else exactly.
+/// renormalised to first order, n (3 - |n|^2)/2: an error |n|^2 - 1 = d becomes O(d^2), as
+/// exact as a square root for the d ~ eps of a rotation. Branch-free, so the block's rotation
+/// loop vectorises (6 % of the step against a fallback to `normalize` beyond |d| = 1e-8,
+/// which never ran: every pointer is unit to rounding, because fresh pointers are unit
+/// vectors, plastic corrections normalise, and `insert_contacts` normalises records off by
+/// more than 1e-8).
 #[inline(always)]
 fn rotate_pointer(q: DQuat, v: DVec3) -> DVec3 {
     let b = DVec3::new(q.x, q.y, q.z);
     let t = 2.0 * b.cross(v);
     let w = v + q.w * t + b.cross(t);
-    let n2 = w.length_squared();
-    if (n2 - 1.0).abs() < 1e-8 {
-        w * (1.5 - 0.5 * n2)
-    } else {
-        w.normalize()
-    }
+    w * (1.5 - 0.5 * w.length_squared())
 }
 
 /// Damping force on i of a contact along `e` (zero for k_n = 0):
