@@ -1693,20 +1693,14 @@ fn monomer_sum<const DAMPING: bool>(
         let fd = if DAMPING { pd[k] } else { DVec3::ZERO };
         let is_i = e & 1 == 0;
         if q.event_k == 0.0 || pairs[k].in_contact {
-            // Without damping every damping_i is zero: skip the sum.
-            if is_i {
-                acc.force += q.force_i;
-                if DAMPING {
-                    acc.damping += fd;
-                }
-                acc.torque += q.torque_i;
-            } else {
-                acc.force -= q.force_i;
-                if DAMPING {
-                    acc.damping -= fd;
-                }
-                acc.torque += q.torque_j;
+            // The side as a sign and an index, not a branch: a monomer's entries mix both
+            // sides, so the branch mispredicts. (a - b and a + (-1) b are the same double.)
+            let sign = 1.0 - 2.0 * f64::from(e & 1);
+            acc.force += sign * q.force_i;
+            if DAMPING {
+                acc.damping += sign * fd;
             }
+            acc.torque += [q.torque_i, q.torque_j][(e & 1) as usize];
             if q.event_k != 0.0 {
                 // Made this step: extra impulse k (F + F_d).
                 let j = q.event_k * (q.force_i + fd);
