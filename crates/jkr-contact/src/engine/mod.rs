@@ -1938,6 +1938,14 @@ fn update_pair_block(
     for k in 0..B {
         d[k] = d2[k].sqrt();
         inv_d[k] = 1.0 / d[k];
+        dn[k] = (two_r0 - d[k]) / c.delta_0_cm;
+    }
+    // JKR inversion (the fast path, branch-free) for the whole block, early: its long
+    // dependency chains (polynomial, two Newton divisions) overlap the make/break tests and
+    // the pointer rotations, which do not depend on it. Lanes that are not live contacts
+    // compute a value nobody reads.
+    for k in 0..B {
+        y[k] = pair::contact_radius_sqrt_fast(dn[k]);
     }
     // Make/break, and the contacts that go on.
     for k in 0..n {
@@ -1990,11 +1998,6 @@ fn update_pair_block(
             diss[k][D_TWIST] += dd.twisting_erg;
         }
         parts[k] = p;
-        dn[k] = (two_r0 - d[k]) / c.delta_0_cm;
-    }
-    // JKR inversion (the fast path, branch-free) for the whole block.
-    for k in 0..B {
-        y[k] = pair::contact_radius_sqrt_fast(dn[k]);
     }
     for k in 0..n {
         if !live[k] {
