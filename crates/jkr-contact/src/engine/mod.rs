@@ -1881,8 +1881,8 @@ impl PairBlock {
 /// Pairs in one step, a block of at most [`PAIR_BLOCK`]: make/break, pointer rotation, twist,
 /// plastic corrections, loads.
 ///
-/// The work runs in stages over the block (reads of both monomers and separations;
-/// distances; make/break; pointer rotations; twist and plastic corrections; JKR inversion;
+/// The work runs in stages over the block (reads of both monomers, pointers and separations;
+/// distances; JKR inversion; pointer rotations; make/break; twist and plastic corrections;
 /// loads) instead of pair by pair: each pair's arithmetic is unchanged (the results are
 /// bit-identical to a pair-by-pair update), but the long dependency chains of one pair
 /// (square root and division of the distance, the two quaternion rotations, the a(delta)
@@ -1933,6 +1933,8 @@ fn update_pair_block(
         d2[k] = r[k].length_squared();
         rot[k] = (ctx.scratch[i].rot, ctx.scratch[j].rot);
         dw[k] = ctx.omega[i] - ctx.omega[j];
+        // The state of a pair without contact holds unit pointers too (fresh or last).
+        pointers[k] = (qs[k].state.n_i, qs[k].state.n_j);
     }
     // Whole-block loops (they vectorise); lanes past n hold earlier finite values, unused.
     for k in 0..B {
@@ -1947,11 +1949,20 @@ fn update_pair_block(
     for k in 0..B {
         y[k] = pair::contact_radius_sqrt_fast(dn[k]);
     }
+    // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step
+    // (the whole block, before make/break so that these chains overlap the tests too; only
+    // live contacts store the result; unused lanes hold unit vectors).
+    for k in 0..B {
+        pointers[k] = (
+            rotate_pointer(rot[k].0, pointers[k].0),
+            rotate_pointer(rot[k].1, pointers[k].1),
+        );
+    }
     // Make/break, and the contacts that go on.
     for k in 0..n {
         live[k] = false;
         let q = &mut qs[k];
-        let Some(st) = q.contact() else {
+        if !q.in_contact {
             // Contact creation at delta >= 0 (physics.md §1.2).
             if d2[k] > two_r0 * two_r0 {
                 outs[k] = PairLoad::default();
@@ -1962,23 +1973,14 @@ fn update_pair_block(
                 make_contact(ctx, q, r[k], d2[k], &mut outs[k], &mut damps[k]);
             }
             continue;
-        };
+        }
         let ek = r[k] * inv_d[k];
         if two_r0 - d[k] < -c.delta_c_cm {
             break_contact(ctx, q, ek, d[k], &mut outs[k], &mut damps[k], &mut diss[k]);
             continue;
         }
-        pointers[k] = (st.n_i, st.n_j);
         e[k] = ek;
         live[k] = true;
-    }
-    // Pointers are fixed in the bodies: rotate with each monomer's rotation over the step
-    // (the whole block: the chains of different pairs overlap; unused lanes hold unit vectors).
-    for k in 0..B {
-        pointers[k] = (
-            rotate_pointer(rot[k].0, pointers[k].0),
-            rotate_pointer(rot[k].1, pointers[k].1),
-        );
     }
     for k in 0..n {
         if !live[k] {
