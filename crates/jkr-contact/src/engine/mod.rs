@@ -189,6 +189,48 @@ struct PairCtx<'a> {
     damping_g_s: f64,
 }
 
+/// The [`PairCtx`] of engine `$e` for a step of `$dt` seconds. A macro rather than a method:
+/// it borrows only the fields it names, so the pair arrays can be borrowed mutably beside it.
+macro_rules! pair_ctx {
+    ($e:expr, $dt:expr) => {
+        PairCtx {
+            c: &$e.c,
+            pos: &$e.pos,
+            vel: &$e.vel,
+            omega: &$e.omega,
+            scratch: &$e.scratch,
+            side_cm: $e.side_cm,
+            rate_cm_s: $e.image_rate_cm_s(),
+            dt_s: $dt,
+            damping_g_s: $e.damping_g_s,
+        }
+    };
+}
+
+/// The pair loads as the per-monomer sums read them: each monomer's CSR entries
+/// `(pair << 1) | is_j` (in pair order, fixed whatever the thread count), the loads, the
+/// damping forces and the pairs' contact flags.
+struct PairLoads<'a> {
+    csr_start: &'a [u32],
+    csr: &'a [u32],
+    load: &'a [PairLoad],
+    damping: &'a [DVec3],
+    pairs: &'a [Pair],
+}
+
+/// The [`PairLoads`] of engine `$e` (a macro for the same reason as [`pair_ctx!`]).
+macro_rules! pair_loads {
+    ($e:expr) => {
+        PairLoads {
+            csr_start: &$e.csr_start,
+            csr: &$e.csr,
+            load: &$e.pair_load,
+            damping: &$e.pair_damping,
+            pairs: &$e.pairs,
+        }
+    };
+}
+
 /// The particle engine. See the crate documentation for an example.
 #[derive(Debug)]
 pub struct Engine {
@@ -503,17 +545,7 @@ impl Engine {
     /// states (no pointer update), so that an engine rebuilt from exported records resumes
     /// bit-identically (with k_n = 0; with damping the first force uses v instead of v(t-dt/2)).
     fn evaluate_initial_loads(&mut self) {
-        let ctx = PairCtx {
-            c: &self.c,
-            pos: &self.pos,
-            vel: &self.vel,
-            omega: &self.omega,
-            scratch: &self.scratch,
-            side_cm: self.side_cm,
-            rate_cm_s: self.image_rate_cm_s(),
-            dt_s: self.config.dt_s,
-            damping_g_s: self.damping_g_s,
-        };
+        let ctx = pair_ctx!(self, self.config.dt_s);
         for ((p, out), damp) in self
             .pairs
             .iter()
@@ -684,22 +716,10 @@ impl Engine {
     /// Sums the pair loads per monomer in CSR order (fixed, thread-independent), without the
     /// event impulses (the initial loads).
     fn accumulate_loads(&mut self) {
-        let (csr_start, csr, pl, pd, pairs) = (
-            &self.csr_start,
-            &self.csr,
-            &self.pair_load,
-            &self.pair_damping,
-            &self.pairs,
-        );
+        let sums = pair_loads!(self);
         let body = |k: usize, l: &mut Load| {
             // Always with the damping sum (initial loads, rare).
-            *l = monomer_sum::<true>(
-                &csr[csr_start[k] as usize..csr_start[k + 1] as usize],
-                pl,
-                pd,
-                pairs,
-            )
-            .0;
+            *l = sums.monomer_sum::<true>(k).0;
         };
         if self.pos.len() >= PAR_MIN_ITEMS {
             self.load
@@ -936,17 +956,7 @@ impl Engine {
 
     /// The pair pass: pointer rotation, twist, plastic corrections, make/break, loads.
     fn pair_pass(&mut self, dt: f64) {
-        let ctx = PairCtx {
-            c: &self.c,
-            pos: &self.pos,
-            vel: &self.vel,
-            omega: &self.omega,
-            scratch: &self.scratch,
-            side_cm: self.side_cm,
-            rate_cm_s: self.image_rate_cm_s(),
-            dt_s: dt,
-            damping_g_s: self.damping_g_s,
-        };
+        let ctx = pair_ctx!(self, dt);
         let pass = |chunk: PairChunk| update_pairs(&ctx, &mut PairBlock::new(), chunk);
         let n = self.pairs.len();
         let data = (
@@ -975,24 +985,13 @@ impl Engine {
         debug_assert!(!p.damping && !next.is_some_and(|q| q.damping) && !self.periodic);
         let n = self.pos.len();
         let dt = self.config.dt_s;
-        let rate_cm_s = self.image_rate_cm_s();
         let mut blk = PairBlock::new();
         let mut c0 = 0usize;
         let mut m = 0.0f64;
         for b0 in (0..n).step_by(PIPELINE_MONOMERS) {
             let b1 = (b0 + PIPELINE_MONOMERS).min(n);
             let c1 = c0 + self.pairs[c0..].partition_point(|q| (q.i as usize) < b1);
-            let ctx = PairCtx {
-                c: &self.c,
-                pos: &self.pos,
-                vel: &self.vel,
-                omega: &self.omega,
-                scratch: &self.scratch,
-                side_cm: self.side_cm,
-                rate_cm_s,
-                dt_s: dt,
-                damping_g_s: self.damping_g_s,
-            };
+            let ctx = pair_ctx!(self, dt);
             let chunk = (
                 (&mut self.pairs[c0..c1], &mut self.pair_load[c0..c1]),
                 (
@@ -1001,16 +1000,9 @@ impl Engine {
                 ),
             );
             update_pairs(&ctx, &mut blk, chunk);
-            let (csr_start, csr, pl, pd, pairs) = (
-                &self.csr_start,
-                &self.csr,
-                &self.pair_load,
-                &self.pair_damping,
-                &self.pairs,
-            );
+            let sums = pair_loads!(self);
             for k in b0..b1 {
-                let range = csr_start[k] as usize..csr_start[k + 1] as usize;
-                let (sum, imp, ang) = monomer_sum::<false>(&csr[range], pl, pd, pairs);
+                let (sum, imp, ang) = sums.monomer_sum::<false>(k);
                 let (v, w, a) = (&mut self.vel[k], &mut self.omega[k], &mut self.aux[k]);
                 p.second_half(v, w, &sum, imp, ang, a);
                 if let Some(next) = next {
@@ -1029,13 +1021,7 @@ impl Engine {
     /// Per-monomer sums of the pair loads in CSR order, fused with the second half kick; the
     /// damping work of the step.
     fn second_half_pass(&mut self, p: &KickDrift) {
-        let (csr_start, csr, pl, pd, pairs) = (
-            &self.csr_start,
-            &self.csr,
-            &self.pair_load,
-            &self.pair_damping,
-            &self.pairs,
-        );
+        let sums = pair_loads!(self);
         let body2 = |k0: usize, ((v, w), (l, a)): SecondHalfChunk| {
             for (k, ((v, w), (l, a))) in v
                 .iter_mut()
@@ -1044,11 +1030,10 @@ impl Engine {
                 .enumerate()
             {
                 let k = k0 + k;
-                let range = csr_start[k] as usize..csr_start[k + 1] as usize;
                 let (sum, imp, ang) = if p.damping {
-                    monomer_sum::<true>(&csr[range], pl, pd, pairs)
+                    sums.monomer_sum::<true>(k)
                 } else {
-                    monomer_sum::<false>(&csr[range], pl, pd, pairs)
+                    sums.monomer_sum::<false>(k)
                 };
                 *l = sum;
                 p.second_half(v, w, l, imp, ang, a);
@@ -1076,13 +1061,7 @@ impl Engine {
     /// largest squared displacement.
     fn fused_kick_pass(&mut self, p: &KickDrift, next: &KickDrift) -> f64 {
         debug_assert!(!p.damping && !next.damping);
-        let (csr_start, csr, pl, pd, pairs) = (
-            &self.csr_start,
-            &self.csr,
-            &self.pair_load,
-            &self.pair_damping,
-            &self.pairs,
-        );
+        let sums = pair_loads!(self);
         // The per-monomer sums are used by both kicks right away and not stored: `run` ends
         // with `second_half_pass`, which stores them for the next call.
         let body = |k0: usize, ((x, v), (w, (s, a))): FusedChunk| {
@@ -1094,8 +1073,7 @@ impl Engine {
                 .enumerate()
             {
                 let k = k0 + k;
-                let range = csr_start[k] as usize..csr_start[k + 1] as usize;
-                let (sum, imp, ang) = monomer_sum::<false>(&csr[range], pl, pd, pairs);
+                let (sum, imp, ang) = sums.monomer_sum::<false>(k);
                 p.second_half(v, w, &sum, imp, ang, a);
                 next.first_half(x, v, w, &sum, s, a);
                 m = m.max(s.disp.length_squared());
@@ -1674,55 +1652,54 @@ type SecondHalfChunk<'a> = (
     (&'a mut [Load], &'a mut [StepAux]),
 );
 
-/// Sum of one monomer's pair loads over its CSR entries `(pair << 1) | is_j`, in order, and
-/// the event impulses (linear, angular) of this step.
-#[inline(always)]
-fn monomer_sum<const DAMPING: bool>(
-    entries: &[u32],
-    pl: &[PairLoad],
-    pd: &[DVec3],
-    pairs: &[Pair],
-) -> (Load, DVec3, DVec3) {
-    let mut acc = Load::default();
-    let mut imp = DVec3::ZERO;
-    let mut ang = DVec3::ZERO;
-    for &e in entries {
-        let k = (e >> 1) as usize;
-        let q = &pl[k];
-        // Without damping every damping force is zero: not read.
-        let fd = if DAMPING { pd[k] } else { DVec3::ZERO };
-        let is_i = e & 1 == 0;
-        if q.event_k == 0.0 || pairs[k].in_contact {
-            // The side as a sign and an index, not a branch: a monomer's entries mix both
-            // sides, so the branch mispredicts. (a - b and a + (-1) b are the same double.)
-            let sign = 1.0 - 2.0 * f64::from(e & 1);
-            acc.force += sign * q.force_i;
-            if DAMPING {
-                acc.damping += sign * fd;
-            }
-            acc.torque += [q.torque_i, q.torque_j][(e & 1) as usize];
-            if q.event_k != 0.0 {
-                // Made this step: extra impulse k (F + F_d).
+impl PairLoads<'_> {
+    /// Sum of monomer `k`'s pair loads over its CSR entries, in order, and the event
+    /// impulses (linear, angular) of this step.
+    #[inline(always)]
+    fn monomer_sum<const DAMPING: bool>(&self, k: usize) -> (Load, DVec3, DVec3) {
+        let entries = &self.csr[self.csr_start[k] as usize..self.csr_start[k + 1] as usize];
+        let (pl, pd, pairs) = (self.load, self.damping, self.pairs);
+        let mut acc = Load::default();
+        let mut imp = DVec3::ZERO;
+        let mut ang = DVec3::ZERO;
+        for &e in entries {
+            let pair = (e >> 1) as usize;
+            let q = &pl[pair];
+            // Without damping every damping force is zero: not read.
+            let fd = if DAMPING { pd[pair] } else { DVec3::ZERO };
+            let is_i = e & 1 == 0;
+            if q.event_k == 0.0 || pairs[pair].in_contact {
+                // The side as a sign and an index, not a branch: a monomer's entries mix both
+                // sides, so the branch mispredicts. (a - b and a + (-1) b are the same double.)
+                let sign = 1.0 - 2.0 * f64::from(e & 1);
+                acc.force += sign * q.force_i;
+                if DAMPING {
+                    acc.damping += sign * fd;
+                }
+                acc.torque += [q.torque_i, q.torque_j][(e & 1) as usize];
+                if q.event_k != 0.0 {
+                    // Made this step: extra impulse k (F + F_d).
+                    let j = q.event_k * (q.force_i + fd);
+                    if is_i {
+                        imp += j;
+                    } else {
+                        imp -= j;
+                    }
+                }
+            } else {
+                // Broken this step: only the impulses of the last loads.
                 let j = q.event_k * (q.force_i + fd);
                 if is_i {
                     imp += j;
+                    ang += q.event_k * q.torque_i;
                 } else {
                     imp -= j;
+                    ang += q.event_k * q.torque_j;
                 }
             }
-        } else {
-            // Broken this step: only the impulses of the last loads.
-            let j = q.event_k * (q.force_i + fd);
-            if is_i {
-                imp += j;
-                ang += q.event_k * q.torque_i;
-            } else {
-                imp -= j;
-                ang += q.event_k * q.torque_j;
-            }
         }
+        (acc, imp, ang)
     }
-    (acc, imp, ang)
 }
 
 /// Parameters of the per-monomer half kicks.
