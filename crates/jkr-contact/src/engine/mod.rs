@@ -813,30 +813,29 @@ impl Engine {
         let (mut p, mut side_old) = self.kick_params();
         let mut max_disp2 = self.first_half_pass(&p);
         for k in 0..n {
+            // The pipelined pass runs the pair pass itself (open box: no boundary term).
+            if pipeline {
+                self.pair_phase_prologue(&p, max_disp2);
+            } else {
+                self.pair_phase(&p, side_old, max_disp2);
+            }
             if k + 1 == n {
+                // The last step stores its sums for the next call's first half kick.
                 if pipeline {
-                    // The last step stores its sums for the next call's first half kick.
-                    self.pair_phase_prologue(&p, max_disp2);
                     self.pipelined_pair_and_kick_pass(&p, None);
                 } else {
-                    self.pair_phase(&p, side_old, max_disp2);
                     self.second_half_pass(&p);
                 }
                 self.finish_step();
                 break;
             }
             // The next step's box update and kick parameters read only the side and rate,
-            // which the second half kick does not touch.
-            let (p_next, side_next) = if pipeline {
-                self.pair_phase_prologue(&p, max_disp2);
-                let (p_next, side_next) = self.kick_params();
-                max_disp2 = self.pipelined_pair_and_kick_pass(&p, Some(&p_next));
-                (p_next, side_next)
+            // which the pair pass and the second half kick do not touch.
+            let (p_next, side_next) = self.kick_params();
+            max_disp2 = if pipeline {
+                self.pipelined_pair_and_kick_pass(&p, Some(&p_next))
             } else {
-                self.pair_phase(&p, side_old, max_disp2);
-                let (p_next, side_next) = self.kick_params();
-                max_disp2 = self.fused_kick_pass(&p, &p_next);
-                (p_next, side_next)
+                self.fused_kick_pass(&p, &p_next)
             };
             (p, side_old) = (p_next, side_next);
             self.finish_step();
@@ -1062,8 +1061,9 @@ impl Engine {
     fn fused_kick_pass(&mut self, p: &KickDrift, next: &KickDrift) -> f64 {
         debug_assert!(!p.damping && !next.damping);
         let sums = pair_loads!(self);
-        // The per-monomer sums are used by both kicks right away and not stored: `run` ends
-        // with `second_half_pass`, which stores them for the next call.
+        // The per-monomer sums are used by both kicks right away and not stored: the last step
+        // of `run` stores them for the next call (`second_half_pass`, or the pipelined pass
+        // without a next step).
         let body = |k0: usize, ((x, v), (w, (s, a))): FusedChunk| {
             let mut m = 0.0f64;
             for (k, ((x, v), (w, (s, a)))) in x
