@@ -1454,6 +1454,16 @@ impl<A: Split, B: Split> Split for (A, B) {
     }
 }
 
+/// Pieces per thread that a parallel pass is cut into up front (at most one per chunk).
+/// Rayon's own splitter starts with as many splits as threads (4 pieces on 2 threads) and
+/// splits further only where work is stolen: when one core stalls for a while (the
+/// development VM's cores are taken away for milliseconds now and then), the other can take
+/// only large pieces and the pass waits. Pieces of one chunk (32 per thread: every chunk at
+/// 16k monomers) left the typical 10-step call as fast (median +1 %) and cut the mean call
+/// time by ~7 % on the noisy host (in-process random alternation; docs/performance.md, issue
+/// 8 fifth round).
+const SPLITS_PER_THREAD: usize = 32;
+
 /// How long the first half of a split waits for its stolen second half by spinning before
 /// it blocks in rayon (a stalled or descheduled thief on a busy machine).
 const SPIN_LIMIT: std::time::Duration = std::time::Duration::from_micros(500);
@@ -1461,8 +1471,9 @@ const SPIN_LIMIT: std::time::Duration = std::time::Duration::from_micros(500);
 /// Parallel loop over `data` (`len` items) cut at multiples of `chunk` items: `leaf(offset,
 /// piece)` runs on contiguous pieces (`offset` = index of the piece's first item) and the
 /// results are combined with `reduce` (which must not depend on how the items were cut:
-/// e.g. `max`, or `()`). Splitting is rayon's adaptive scheme (about one piece per thread,
-/// split further where work is stolen). The difference from `par_chunks_mut`: the thread
+/// e.g. `max`, or `()`). Splitting is rayon's adaptive halving, started
+/// [`SPLITS_PER_THREAD`] pieces per thread deep instead of one (and split further where
+/// work is stolen). The difference from `par_chunks_mut`: the thread
 /// that finished its half waits for a stolen other half by spinning (running other pending
 /// pieces through `rayon::yield_now`) instead of going to sleep; waking a sleeping thread
 /// costs 40-100 us on the development VM, at every end of a parallel pass.
@@ -1483,7 +1494,7 @@ where
         0,
         len.div_ceil(chunk),
         chunk,
-        threads,
+        threads * SPLITS_PER_THREAD,
         false,
         threads,
         leaf,
