@@ -11,7 +11,12 @@
 //! stepping after 10 warm-up steps); every ratio is taken between neighbouring runs, and the
 //! median and the min..max spread over the repetitions are printed. On a busy machine the
 //! wall-clock rates mostly measure the scheduler; the rates per CPU second (ours from
-//! /proc/self/stat, LAMMPS from its "% CPU use") are printed next to them.
+//! /proc/self/stat, LAMMPS from its "% CPU use") are printed next to them. Ours also reports
+//! the median over each run's 10-step chunks (`speedup_2t_chunk_median`): on a virtual machine
+//! whose cores stall for milliseconds now and then, a two-thread run waits for the stalled
+//! core, so its total rate measures the host's stalls as much as our code; the median chunk
+//! is the undisturbed speed. LAMMPS reports only its loop total, so the ratios against it
+//! stay on totals.
 //!
 //! Options after `--`: `--data FILE`, `--steps N` (default 1000, `--quick` 300),
 //! `--reps N` (default 3, `--quick` 2), `--no-2t` (skip the two-thread / two-rank runs).
@@ -99,14 +104,8 @@ pub fn median_spread(v: &[f64]) -> (f64, f64, f64) {
     if s.is_empty() {
         return (f64::NAN, f64::NAN, f64::NAN);
     }
-    s.sort_by(|a, b| a.total_cmp(b));
-    let n = s.len();
-    let med = if n % 2 == 1 {
-        s[n / 2]
-    } else {
-        0.5 * (s[n / 2 - 1] + s[n / 2])
-    };
-    (med, s[0], s[n - 1])
+    let med = jkr_contact::bench::median(&mut s);
+    (med, s[0], s[s.len() - 1])
 }
 
 /// One LAMMPS run's parsed summary.
@@ -193,13 +192,19 @@ fn run_lammps(
     parse_lammps(&text).ok_or_else(|| "lmp: no 'Loop time' line in its output".to_string())
 }
 
-/// One run of ours: (monomer-steps per wall second, per CPU second, engine bytes per monomer).
-fn run_ours(
-    bin: &Path,
-    state: &Path,
-    steps: u64,
-    threads: usize,
-) -> Result<(f64, f64, f64), String> {
+/// One run of ours.
+struct OursRun {
+    /// Monomer-steps per wall second (the timed loop).
+    rate: f64,
+    /// Monomer-steps per CPU second.
+    rate_per_cpu_s: f64,
+    /// Median of the 10-step chunks' monomer-steps per wall second.
+    chunk_median_rate: f64,
+    /// Engine bytes per monomer.
+    bytes_per_monomer: f64,
+}
+
+fn run_ours(bin: &Path, state: &Path, steps: u64, threads: usize) -> Result<OursRun, String> {
     let out = Command::new(bin)
         .args(["bench", "--state"])
         .arg(state)
@@ -221,7 +226,14 @@ fn run_ours(
     let n = v["monomers"].as_f64().unwrap_or(f64::NAN);
     let bytes = run["memory_bytes"].as_f64().unwrap_or(f64::NAN);
     let cpu = run["cpu_s"].as_f64().unwrap_or(f64::NAN);
-    Ok((rate, n * steps as f64 / cpu, bytes / n))
+    Ok(OursRun {
+        rate,
+        rate_per_cpu_s: n * steps as f64 / cpu,
+        chunk_median_rate: run["median_chunk_monomer_steps_per_s"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        bytes_per_monomer: bytes / n,
+    })
 }
 
 fn data_file(o: &Opts, bench_dir: &Path, work: &Path) -> Result<PathBuf, String> {
@@ -313,15 +325,20 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
     let mut speed2 = Vec::new();
     let mut ratio2 = Vec::new();
     let mut lmp_speed2 = Vec::new();
+    let mut ours1_chunk = Vec::new();
+    let mut ours2_chunk = Vec::new();
+    let mut speed2_chunk = Vec::new();
     let mut bytes = f64::NAN;
     let mut lmp_mem_mb = f64::NAN;
     let mut loads = Vec::new();
     for rep in 0..o.reps {
         loads.push(loadavg());
-        let (r1, c1, b) = run_ours(&bin, &state, o.steps, 1)?;
-        bytes = b;
+        let one = run_ours(&bin, &state, o.steps, 1)?;
+        let (r1, c1) = (one.rate, one.rate_per_cpu_s);
+        bytes = one.bytes_per_monomer;
         ours1.push(r1);
         ours1_cpu.push(c1);
+        ours1_chunk.push(one.chunk_median_rate);
         eprintln!("bench: rep {rep}: ours 1 thread {r1:.3e} monomer-steps/s");
         let mut l1 = f64::NAN;
         if let Some(lmp) = &lmp {
@@ -339,9 +356,12 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
             );
         }
         if o.two {
-            let (r2, _, _) = run_ours(&bin, &state, o.steps, 2)?;
+            let two = run_ours(&bin, &state, o.steps, 2)?;
+            let r2 = two.rate;
             ours2.push(r2);
             speed2.push(r2 / r1);
+            ours2_chunk.push(two.chunk_median_rate);
+            speed2_chunk.push(two.chunk_median_rate / one.chunk_median_rate);
             eprintln!("bench: rep {rep}: ours 2 threads {r2:.3e} monomer-steps/s");
             if let (Some(lmp), Some(_)) = (&lmp, &mpirun) {
                 match run_lammps(
@@ -390,6 +410,9 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
         "lammps_2r_msps": med(&lmp2),
         "ratio_2t_vs_lammps_2r": med(&ratio2),
         "lammps_speedup_2r": med(&lmp_speed2),
+        "ours_1t_chunk_median_msps": med(&ours1_chunk),
+        "ours_2t_chunk_median_msps": med(&ours2_chunk),
+        "speedup_2t_chunk_median": med(&speed2_chunk),
         "lammps_bytes_per_monomer": if lmp_mem_mb.is_finite() { json!(lmp_mem_mb * 1048576.0 / n as f64) } else { Value::Null },
         "detail": {
             "ours_1t_msps": ms(&ours1), "lammps_1r_msps": ms(&lmp1), "ratio_1t": ms(&ratio1),
@@ -397,6 +420,9 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
             "ours_1t_msps_per_cpu_s": ms(&ours1_cpu), "lammps_1r_msps_per_cpu_s": ms(&lmp1_cpu),
             "ratio_1t_cpu": ms(&ratio1_cpu),
             "lammps_2r_msps": ms(&lmp2), "ratio_2t_vs_lammps_2r": ms(&ratio2),
+            "ours_1t_chunk_median_msps": ms(&ours1_chunk),
+            "ours_2t_chunk_median_msps": ms(&ours2_chunk),
+            "speedup_2t_chunk_median": ms(&speed2_chunk),
             "loadavg_before_rep": loads,
         },
         "monomers": n,
@@ -441,6 +467,13 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
         if o.two {
             println!("  ours, 2 threads    {}", f(&ours2));
             println!("  speed-up 2t/1t     {}", g(&speed2));
+            println!(
+                "  the same from the median 10-step chunk of each run (robust to the machine's \
+                 stalls): ours 1t {}, 2t {}, speed-up {}",
+                f(&ours1_chunk),
+                f(&ours2_chunk),
+                g(&speed2_chunk)
+            );
             if !lmp2.is_empty() {
                 println!("  LAMMPS, 2 ranks    {}", f(&lmp2));
                 println!("  ratio 2t/2r        {}", g(&ratio2));

@@ -94,6 +94,11 @@ pub struct BenchRun {
     pub wall_s: f64,
     /// Monomers x steps per second.
     pub monomer_steps_per_s: f64,
+    /// The median over the timed 10-step chunks of their monomer-steps per second: the
+    /// speed of an undisturbed chunk, robust to the millisecond stalls of a shared machine
+    /// (which the total above includes; it also leaves out the rare chunk with a rebuild).
+    #[serde(default)]
+    pub median_chunk_monomer_steps_per_s: f64,
     /// Contacts x steps per second (contact updates).
     pub contact_updates_per_s: f64,
     /// Pair-list entries (contacts + candidates) x steps per second.
@@ -112,6 +117,20 @@ pub struct BenchRun {
     /// time to a busy machine (descheduled time does not count).
     #[serde(default)]
     pub cpu_s: Option<f64>,
+}
+
+/// The median of `v` (NaN if empty); sorts `v` (NaNs last).
+pub fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
 }
 
 /// CPU time of this process so far (s), Linux /proc/self/stat (utime + stime, 100 Hz ticks).
@@ -237,9 +256,12 @@ pub fn run_bench_state(
             let t0 = Instant::now();
             let chunk = 10u64;
             let mut done = 0;
+            let mut chunk_rates = Vec::with_capacity(steps.div_ceil(chunk) as usize);
             while done < steps {
                 let k = chunk.min(steps - done);
+                let tc = Instant::now();
                 e.run(k);
+                chunk_rates.push((n as f64 * k as f64) / tc.elapsed().as_secs_f64().max(1e-9));
                 done += k;
                 contact_sum += k * e.contact_count() as u64;
                 pair_sum += k * e.pair_list_len() as u64;
@@ -251,6 +273,7 @@ pub fn run_bench_state(
                 steps,
                 wall_s: wall,
                 monomer_steps_per_s: (n as f64 * steps as f64) / wall,
+                median_chunk_monomer_steps_per_s: median(&mut chunk_rates),
                 contact_updates_per_s: contact_sum as f64 / wall,
                 pair_updates_per_s: pair_sum as f64 / wall,
                 rebuilds: e.pair_list_rebuilds() - r0,

@@ -174,8 +174,8 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
             );
             for run in &r.runs {
                 out.push_str(&format!(
-                    "threads {}: {:.3e} monomer-steps/s, {:.3e} contact-updates/s, {} steps in {:.2} s, {:.0} bytes/monomer\n",
-                    run.threads, run.monomer_steps_per_s, run.contact_updates_per_s, run.steps, run.wall_s,
+                    "threads {}: {:.3e} monomer-steps/s (median 10-step chunk {:.3e}), {:.3e} contact-updates/s, {} steps in {:.2} s, {:.0} bytes/monomer\n",
+                    run.threads, run.monomer_steps_per_s, run.median_chunk_monomer_steps_per_s, run.contact_updates_per_s, run.steps, run.wall_s,
                     run.memory_bytes as f64 / r.monomers.max(1) as f64
                 ));
             }

@@ -724,6 +724,15 @@ fn large_aggregate_long_run_threads_and_ledger() {
     assert!(a.1 < 1e-3, "{}", a.1);
 }
 
+/// The median helper of the benchmark: middle value, or the mean of the two middle values.
+#[test]
+fn bench_median_of_odd_and_even_counts() {
+    use jkr_contact::bench::median;
+    assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+    assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+    assert!(median(&mut []).is_nan());
+}
+
 /// The benchmark driver itself: rates positive and finite, thread counts bit-identical.
 #[test]
 fn bench_driver_reports_rates() {
@@ -736,6 +745,9 @@ fn bench_driver_reports_rates() {
     );
     for run in &r.runs {
         assert!(run.monomer_steps_per_s.is_finite() && run.monomer_steps_per_s > 0.0);
+        // 5 steps: one chunk, whose rate is the total's up to the timer calls around it.
+        let chunk = run.median_chunk_monomer_steps_per_s;
+        assert!(chunk.is_finite() && chunk >= run.monomer_steps_per_s, "{chunk}");
         assert!(run.contact_updates_per_s > 0.0);
         assert!(run.ledger_relative_error < 1e-3);
     }
