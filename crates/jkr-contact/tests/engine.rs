@@ -747,7 +747,10 @@ fn bench_driver_reports_rates() {
         assert!(run.monomer_steps_per_s.is_finite() && run.monomer_steps_per_s > 0.0);
         // 5 steps: one chunk, whose rate is the total's up to the timer calls around it.
         let chunk = run.median_chunk_monomer_steps_per_s;
-        assert!(chunk.is_finite() && chunk >= run.monomer_steps_per_s, "{chunk}");
+        assert!(
+            chunk.is_finite() && chunk >= run.monomer_steps_per_s,
+            "{chunk}"
+        );
         assert!(run.contact_updates_per_s > 0.0);
         assert!(run.ledger_relative_error < 1e-3);
     }

@@ -8,10 +8,11 @@
 //! bit-identical for any number of rayon threads.
 //!
 //! Parallel passes (`par_pieces`): contiguous pieces split the way rayon splits a
-//! `par_chunks_mut` loop, except that a thread whose half is done waits for a stolen other
-//! half spinning (and helping with pending pieces) instead of asleep: each step has two or
-//! three such passes, and waking a sleeping thread took 40-100 us per pass on the
-//! development VM. Without damping, `run` fuses each second half kick with the next first
+//! `par_chunks_mut` loop, except that the pass is cut into one-chunk pieces up front (so
+//! that a core that stalls leaves small pieces to steal) and a thread whose half is done
+//! waits for a stolen other half spinning (and helping with pending pieces) instead of
+//! asleep: each step has two or three such passes, and waking a sleeping thread took
+//! 40-100 us per pass on the development VM. Without damping, `run` fuses each second half kick with the next first
 //! half kick (two passes per step).
 //!
 //! Step loop without allocation except in a pair-list rebuild, which happens only when some
