@@ -1460,9 +1460,9 @@ impl<A: Split, B: Split> Split for (A, B) {
 /// splits further only where work is stolen: when one core stalls for a while (the
 /// development VM's cores are taken away for milliseconds now and then), the other can take
 /// only large pieces and the pass waits. Pieces of one chunk (32 per thread: every chunk at
-/// 16k monomers) left the typical 10-step call as fast (median +1 %) and cut the mean call
-/// time by ~7 % on the noisy host (in-process random alternation; docs/performance.md, issue
-/// 8 fifth round).
+/// 16k monomers) raised the leaves' share of the two threads' time inside the passes from
+/// 0.895 to 0.919 on the noisy development VM; the wall-time gain, a few per cent, is at the
+/// resolution of that host (docs/performance.md, issue 8 fifth round).
 const SPLITS_PER_THREAD: usize = 32;
 
 /// How long the first half of a split waits for its stolen second half by spinning before
