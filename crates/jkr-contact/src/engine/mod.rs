@@ -7,12 +7,12 @@
 //! list); all scalar reductions use fixed chunks summed in order. Results are therefore
 //! bit-identical for any number of rayon threads.
 //!
-//! Parallel passes (`par_pieces`): contiguous pieces split the way rayon splits a
-//! `par_chunks_mut` loop, except that the pass is cut into one-chunk pieces up front (so
-//! that a core that stalls leaves small pieces to steal) and a thread whose half is done
-//! waits for a stolen other half spinning (and helping with pending pieces) instead of
-//! asleep: each step has two or three such passes, and waking a sleeping thread took
-//! 40-100 us per pass on the development VM. Without damping, `run` fuses each second half kick with the next first
+//! Parallel passes (`par_pieces`): contiguous pieces; on two threads taken from both ends
+//! of the pass until the threads meet (each keeps one contiguous range, the meeting point
+//! follows their speed), on other thread counts split the way rayon splits a
+//! `par_chunks_mut` loop. Either way a thread that is done waits for the other's last piece
+//! spinning instead of asleep: each step has two or three such passes, and waking a
+//! sleeping thread took 40-100 us per pass on the development VM. Without damping, `run` fuses each second half kick with the next first
 //! half kick (two passes per step).
 //!
 //! Step loop without allocation except in a pair-list rebuild, which happens only when some
@@ -1455,29 +1455,15 @@ impl<A: Split, B: Split> Split for (A, B) {
     }
 }
 
-/// Pieces per thread that a parallel pass is cut into up front (at most one per chunk).
-/// Rayon's own splitter starts with as many splits as threads (4 pieces on 2 threads) and
-/// splits further only where work is stolen: when one core stalls for a while (the
-/// development VM's cores are taken away for milliseconds now and then), the other can take
-/// only large pieces and the pass waits. Pieces of one chunk (32 per thread: every chunk at
-/// 16k monomers) raised the leaves' share of the two threads' time inside the passes from
-/// 0.895 to 0.919 on the noisy development VM; the wall-time gain, a few per cent, is at the
-/// resolution of that host (docs/performance.md, issue 8 fifth round).
-const SPLITS_PER_THREAD: usize = 32;
-
 /// How long the first half of a split waits for its stolen second half by spinning before
 /// it blocks in rayon (a stalled or descheduled thief on a busy machine).
 const SPIN_LIMIT: std::time::Duration = std::time::Duration::from_micros(500);
 
-/// Parallel loop over `data` (`len` items) cut at multiples of `chunk` items: `leaf(offset,
-/// piece)` runs on contiguous pieces (`offset` = index of the piece's first item) and the
-/// results are combined with `reduce` (which must not depend on how the items were cut:
-/// e.g. `max`, or `()`). Splitting is rayon's adaptive halving, started
-/// [`SPLITS_PER_THREAD`] pieces per thread deep instead of one (and split further where
-/// work is stolen). The difference from `par_chunks_mut`: the thread
-/// that finished its half waits for a stolen other half by spinning (running other pending
-/// pieces through `rayon::yield_now`) instead of going to sleep; waking a sleeping thread
-/// costs 40-100 us on the development VM, at every end of a parallel pass.
+/// Parallel loop over `data` (`len` items) in contiguous pieces: `leaf(offset, piece)` runs
+/// on each piece (`offset` = index of its first item) and the results are combined with
+/// `reduce` (which must not depend on how the items were cut: e.g. `max`, or `()`). On two
+/// threads the pass is self-scheduled from both ends ([`two_ended`]); on other thread counts
+/// it is rayon's adaptive halving into multiples of `chunk` items ([`pieces_rec`]).
 fn par_pieces<S, R>(
     data: S,
     len: usize,
@@ -1490,12 +1476,15 @@ where
     R: Send,
 {
     let threads = rayon::current_num_threads();
+    if threads == 2 {
+        return two_ended(data, len, chunk, leaf, reduce);
+    }
     pieces_rec(
         data,
         0,
         len.div_ceil(chunk),
         chunk,
-        threads * SPLITS_PER_THREAD,
+        threads,
         false,
         threads,
         leaf,
@@ -1503,6 +1492,126 @@ where
     )
 }
 
+/// What is left of a two-ended pass: its first item's index, its length and its data.
+struct Ends<S> {
+    rest: std::sync::Mutex<Option<(usize, usize, S)>>,
+    /// Pieces are multiples of this many items.
+    quantum: usize,
+}
+
+impl<S: Split> Ends<S> {
+    /// The size of the next piece when `left` items are left: an eighth of them (guided
+    /// self-scheduling), between 1 and 16 quanta.
+    #[inline]
+    fn piece_len(&self, left: usize) -> usize {
+        (left / 8 / self.quantum).clamp(1, 16) * self.quantum
+    }
+
+    /// The next piece from the front (`back` false) or the back, with its offset; `None`
+    /// when the pass is done.
+    #[inline]
+    fn take(&self, back: bool) -> Option<(usize, S)> {
+        let mut rest = self.rest.lock().unwrap_or_else(|e| e.into_inner());
+        let (off, len, data) = rest.take()?;
+        let k = self.piece_len(len);
+        if len <= k {
+            return Some((off, data));
+        }
+        if back {
+            let (a, b) = data.split_at(len - k);
+            *rest = Some((off, len - k, a));
+            Some((off + len - k, b))
+        } else {
+            let (a, b) = data.split_at(k);
+            *rest = Some((off + k, len - k, b));
+            Some((off, a))
+        }
+    }
+}
+
+/// [`par_pieces`] on two threads: the calling thread takes pieces from the front of the
+/// pass and the other from the back until they meet. Each thread keeps one contiguous range,
+/// so pass after pass the same monomers and pairs stay in its core's cache, as with halves
+/// (self-scheduling from one end, pieces alternating between the threads, ran at 1.6-1.9e7
+/// monomer-steps/s on the 16k benchmark where the halving ran at ~2.3e7);
+/// the meeting point follows the threads' speed, and the pieces shrink as the pass runs out
+/// (an eighth of what is left, a quarter to four times `chunk`), so a pass costs a few
+/// dozen uncontended locks and ends with at most a small piece of waiting. Against the
+/// halving cut into one-chunk pieces (the engine before this scheme) the median 10-step call
+/// was ~3 % shorter on the development VM (in-process random alternation;
+/// docs/performance.md, issue 8 fifth round).
+fn two_ended<S, R>(
+    data: S,
+    len: usize,
+    chunk: usize,
+    leaf: &(impl Fn(usize, S) -> R + Sync),
+    reduce: &(impl Fn(R, R) -> R + Sync),
+) -> R
+where
+    S: Split,
+    R: Send,
+{
+    if len == 0 {
+        return leaf(0, data);
+    }
+    let ends = Ends {
+        rest: std::sync::Mutex::new(Some((0, len, data))),
+        quantum: (chunk / 4).max(1),
+    };
+    let work = |back: bool| {
+        let mut acc: Option<R> = None;
+        while let Some((off, piece)) = ends.take(back) {
+            let r = leaf(off, piece);
+            acc = Some(match acc {
+                None => r,
+                Some(a) => reduce(a, r),
+            });
+        }
+        acc
+    };
+    let started = AtomicBool::new(false);
+    let done = AtomicBool::new(false);
+    let (a, b) = rayon::join(
+        || {
+            let r = work(false);
+            // The other thread is on its last piece: wait for it awake (spinning), not
+            // asleep inside join. Not started: join runs it here and it finds nothing left.
+            if started.load(Ordering::Acquire) {
+                let t0 = std::time::Instant::now();
+                let mut idle = 0u32;
+                while !done.load(Ordering::Acquire) {
+                    idle += 1;
+                    if idle % 64 == 0 {
+                        if t0.elapsed() > SPIN_LIMIT {
+                            break;
+                        }
+                        std::thread::yield_now();
+                    } else {
+                        std::hint::spin_loop();
+                    }
+                }
+            }
+            r
+        },
+        || {
+            started.store(true, Ordering::Release);
+            let r = work(true);
+            done.store(true, Ordering::Release);
+            r
+        },
+    );
+    match (a, b) {
+        (Some(a), Some(b)) => reduce(a, b),
+        (Some(r), None) | (None, Some(r)) => r,
+        (None, None) => unreachable!("a pass of {len} > 0 items has a first piece"),
+    }
+}
+
+/// Rayon's adaptive halving over fixed chunks (about one piece per thread, split further
+/// where work is stolen); the thread that finished its half waits for a stolen other half
+/// by spinning (running other pending pieces through `rayon::yield_now`) instead of going to
+/// sleep: waking a sleeping thread costs 40-100 us on the development VM, at every end of a
+/// parallel pass.
 #[allow(clippy::too_many_arguments)]
 fn pieces_rec<S, R>(
     data: S,
@@ -2273,6 +2382,40 @@ mod tests {
             let a = run_matches_steps(&make, 300);
             assert!(a.3.iter().any(|r| r.shift != [0; 3]), "no image contact");
             assert!(a.4.boundary_work_erg != 0.0);
+        }
+    }
+
+    /// `par_pieces` hands every item to exactly one leaf, with its offset, on 1, 2 and 3
+    /// threads (the two-ended scheme and the halving), for lengths around the piece sizes.
+    #[test]
+    fn par_pieces_covers_each_item_once() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            for chunk in [1, 4, 256] {
+                for len in [0, 1, 3, 63, 64, 65, 1000, 4097, 25_000] {
+                    let mut v = vec![u32::MAX; len];
+                    let count = pool.install(|| {
+                        par_pieces(
+                            &mut v[..],
+                            len,
+                            chunk,
+                            &|off, piece: &mut [u32]| {
+                                for (i, x) in piece.iter_mut().enumerate() {
+                                    assert_eq!(*x, u32::MAX, "item {} twice", off + i);
+                                    *x = (off + i) as u32;
+                                }
+                                piece.len()
+                            },
+                            &|a, b| a + b,
+                        )
+                    });
+                    assert_eq!(count, len, "threads {threads} chunk {chunk} len {len}");
+                    assert!(v.iter().enumerate().all(|(i, &x)| x == i as u32));
+                }
+            }
         }
     }
 
