@@ -1459,6 +1459,30 @@ impl<A: Split, B: Split> Split for (A, B) {
 /// it blocks in rayon (a stalled or descheduled thief on a busy machine).
 const SPIN_LIMIT: std::time::Duration = std::time::Duration::from_micros(500);
 
+/// Waits until `done` spinning (with `help`, running pending rayon jobs meanwhile: the
+/// stolen pieces of a halving) and yielding to the OS now and then, for at most
+/// [`SPIN_LIMIT`]; then returns, and the caller's join blocks as usual.
+fn wait_awake(done: &AtomicBool, help: bool) {
+    let t0 = std::time::Instant::now();
+    let mut idle = 0u32;
+    while !done.load(Ordering::Acquire) {
+        if help {
+            if let Some(rayon::Yield::Executed) = rayon::yield_now() {
+                continue;
+            }
+        }
+        idle += 1;
+        if idle % 64 == 0 {
+            if t0.elapsed() > SPIN_LIMIT {
+                break;
+            }
+            std::thread::yield_now();
+        } else {
+            std::hint::spin_loop();
+        }
+    }
+}
+
 /// Parallel loop over `data` (`len` items) in contiguous pieces: `leaf(offset, piece)` runs
 /// on each piece (`offset` = index of its first item) and the results are combined with
 /// `reduce` (which must not depend on how the items were cut: e.g. `max`, or `()`). On two
@@ -1574,22 +1598,11 @@ where
     let (a, b) = rayon::join(
         || {
             let r = work(false);
-            // The other thread is on its last piece: wait for it awake (spinning), not
-            // asleep inside join. Not started: join runs it here and it finds nothing left.
+            // The other thread is on its last piece: wait for it awake, not asleep inside
+            // join (no pieces of this pass are pending). Not started: join runs it here and
+            // it finds nothing left.
             if started.load(Ordering::Acquire) {
-                let t0 = std::time::Instant::now();
-                let mut idle = 0u32;
-                while !done.load(Ordering::Acquire) {
-                    idle += 1;
-                    if idle % 64 == 0 {
-                        if t0.elapsed() > SPIN_LIMIT {
-                            break;
-                        }
-                        std::thread::yield_now();
-                    } else {
-                        std::hint::spin_loop();
-                    }
-                }
+                wait_awake(&done, false);
             }
             r
         },
@@ -1661,22 +1674,7 @@ where
             // The other half was stolen and runs: wait for it awake (helping with pending
             // pieces) rather than asleep inside join. Not started: join runs it here.
             if started.load(Ordering::Acquire) {
-                let t0 = std::time::Instant::now();
-                let mut idle = 0u32;
-                while !done.load(Ordering::Acquire) {
-                    if let Some(rayon::Yield::Executed) = rayon::yield_now() {
-                        continue;
-                    }
-                    idle += 1;
-                    if idle % 64 == 0 {
-                        if t0.elapsed() > SPIN_LIMIT {
-                            break;
-                        }
-                        std::thread::yield_now();
-                    } else {
-                        std::hint::spin_loop();
-                    }
-                }
+                wait_awake(&done, true);
             }
             r
         },
