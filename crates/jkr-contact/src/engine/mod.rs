@@ -12,8 +12,8 @@
 //! follows their speed), on other thread counts split the way rayon splits a
 //! `par_chunks_mut` loop. Either way a thread that is done waits for the other's last piece
 //! spinning instead of asleep: each step has two or three such passes, and waking a
-//! sleeping thread took 40-100 us per pass on the development VM. Without damping, `run` fuses each second half kick with the next first
-//! half kick (two passes per step).
+//! sleeping thread took 40-100 us per pass on the development VM. Without damping, `run`
+//! fuses each second half kick with the next first half kick (two passes per step).
 //!
 //! Step loop without allocation except in a pair-list rebuild, which happens only when some
 //! monomer moved more than half the skin since the last build (the rebuild's merge and search
