@@ -433,6 +433,20 @@ impl Engine {
             if !(unit(r.n_i) && unit(r.n_j) && r.twist_rad.is_finite()) {
                 return Err(EngineError::ContactPointer { i: r.i, j: r.j });
             }
+            // Accepted pointers may be off unit by up to 1e-6; the pair pass renormalises
+            // only to first order (`rotate_pointer`), so those beyond 1e-8 are made unit here.
+            let renormalised = |n: DVec3| {
+                if (n.length_squared() - 1.0).abs() < 1e-8 {
+                    n
+                } else {
+                    n.normalize()
+                }
+            };
+            let r = ContactRecord {
+                n_i: renormalised(r.n_i),
+                n_j: renormalised(r.n_j),
+                ..r
+            };
             let r = if r.i < r.j {
                 r
             } else {
@@ -487,15 +501,6 @@ impl Engine {
                 });
             }
             self.check_overlap(r.i, r.j, delta)?;
-            // Records may be off unit by up to 1e-6 (`normalised_records`); the pair pass
-            // renormalises only to first order (`rotate_pointer`).
-            let unit = |n: DVec3| {
-                if (n.length_squared() - 1.0).abs() < 1e-8 {
-                    n
-                } else {
-                    n.normalize()
-                }
-            };
             let key = (r.i as u32, r.j as u32, r.shift);
             let k = self
                 .pairs
@@ -507,8 +512,8 @@ impl Engine {
                     min_cm: -self.c.delta_c_cm,
                 })?;
             self.pairs[k].set_contact(Some(ContactState {
-                n_i: unit(r.n_i),
-                n_j: unit(r.n_j),
+                n_i: r.n_i,
+                n_j: r.n_j,
                 twist_rad: r.twist_rad,
             }));
         }
@@ -2201,7 +2206,7 @@ fn separation_of(ctx: &PairCtx, q: &Pair) -> DVec3 {
 /// exact as a square root for the d ~ eps of a rotation. Branch-free, so the block's rotation
 /// loop vectorises (6 % of the step against a fallback to `normalize` beyond |d| = 1e-8,
 /// which never ran: every pointer is unit to rounding, because fresh pointers are unit
-/// vectors, plastic corrections normalise, and `insert_contacts` normalises records off by
+/// vectors, plastic corrections normalise, and `normalised_records` normalises records off by
 /// more than 1e-8).
 #[inline(always)]
 fn rotate_pointer(q: DQuat, v: DVec3) -> DVec3 {
