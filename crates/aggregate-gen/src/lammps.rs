@@ -33,8 +33,8 @@ pub struct ImportOptions {
     /// 0 reproduces the engine's own rule (delta >= 0); up to ~delta_c / (2 r0) (4e-3 for ice)
     /// is still inside the JKR hysteresis range and accepts inputs of limited precision.
     pub contact_tolerance: f64,
-    /// Numbering of the imported monomers (default: Morton order of 2 r0 cells, for cache
-    /// locality in the engine; the file's ids are kept in the provenance).
+    /// Numbering of the imported monomers (default: reverse Cuthill-McKee order of the
+    /// contacts, for cache locality in the engine; the file's ids are kept in the provenance).
     pub order: MonomerOrder,
 }
 
@@ -42,7 +42,7 @@ impl Default for ImportOptions {
     fn default() -> Self {
         Self {
             contact_tolerance: 0.0,
-            order: MonomerOrder::Morton,
+            order: MonomerOrder::Rcm,
         }
     }
 }
@@ -126,7 +126,7 @@ pub fn read_lammps_data(
     }
     let mut p = BTreeMap::new();
     let (positions, velocities, spins) =
-        renumber(options.order, r0, positions, velocities, spins, ids, &mut p);
+        renumber(options, r0, positions, velocities, spins, ids, &mut p);
     let mut agg = Aggregate::at_rest(material.clone(), positions);
     agg.velocities_cm_s = velocities;
     agg.angular_velocities_rad_s = spins;
@@ -474,20 +474,27 @@ mod tests {
         assert_eq!(pairs(&back), pairs(&agg));
     }
 
-    /// The default Morton numbering is a permutation of the file's: monomer k is file atom
-    /// `file_ids[k]` (provenance) with that atom's position, velocity and spin, and the
-    /// contacts are the file order's contacts under the same map.
+    /// The RCM (default) and Morton numberings are permutations of the file's: monomer k is
+    /// file atom `file_ids[k]` (provenance) with that atom's position, velocity and spin, and
+    /// the contacts are the file order's contacts under the same map.
     #[test]
-    fn morton_import_renumbers_the_file_order() {
+    fn reordered_imports_renumber_the_file_order() {
+        assert_eq!(ImportOptions::default().order, MonomerOrder::Rcm);
+        for order in [MonomerOrder::Rcm, MonomerOrder::Morton] {
+            renumbered_import_matches_file_order(order);
+        }
+    }
+
+    fn renumbered_import_matches_file_order(order: MonomerOrder) {
         let (m, _agg, _dir, p) = exported_bcca();
         let opts = |order| ImportOptions {
             contact_tolerance: 1e-9,
             order,
         };
         let file = read_lammps_data(&p, &m, &opts(MonomerOrder::File)).unwrap();
-        let sorted = read_lammps_data(&p, &m, &opts(MonomerOrder::Morton)).unwrap();
+        let sorted = read_lammps_data(&p, &m, &opts(order)).unwrap();
         let prov = &sorted.provenance.last().unwrap().parameters;
-        assert_eq!(prov["monomer_order"], "morton");
+        assert_eq!(prov["monomer_order"], order.name());
         // write_lammps_data numbers atoms 1..=n in the aggregate's order.
         let to_file: Vec<usize> = prov["file_ids"]
             .as_array()

@@ -165,10 +165,12 @@ struct ImportArgs {
     /// Pairs closer than 2 r0 (1 + tolerance) become contacts.
     #[arg(long, default_value_t = 0.0)]
     contact_tolerance: f64,
-    /// Numbering of the monomers: `morton` renumbers them along a Z-curve of 2 r0 cells
-    /// (neighbours get nearby indices: faster engine runs; the file's ids are kept in the
-    /// provenance as `file_ids`), `file` keeps the file's order.
-    #[arg(long, default_value = "morton", value_name = "morton|file")]
+    /// Numbering of the monomers: `rcm` renumbers them in reverse Cuthill-McKee order of
+    /// the contacts (every partner within a narrow window of indices: the fastest engine
+    /// runs, above all for large aggregates), `morton` along a Z-curve of 2 r0 cells (most
+    /// partners within a few indices, a tail far apart), `file` keeps the file's order. The
+    /// file's ids are kept in the provenance as `file_ids`.
+    #[arg(long, default_value = "rcm", value_name = "rcm|morton|file")]
     order: MonomerOrder,
     /// `ice`, `silicate` or a material JSON file.
     #[arg(long)]

@@ -1,14 +1,25 @@
-//! Monomer numbering along a space-filling curve, for cache locality in the engine.
+//! Monomer numbering for cache locality in the engine.
 //!
 //! The engine's pair pass reads the state of both monomers of every pair, and the per-monomer
 //! pass gathers the loads of each monomer's pairs. When contact partners have nearby indices
 //! these reads hit cache lines that are already loaded; when they are numbered far apart
 //! (files from particle-cluster growth, where each new monomer sticks to a random earlier
-//! one), nearly every read of the far partner misses the cache. Renumbering in Morton
-//! (Z-curve) order of cells of side 2 r0 puts most partners within a few dozen indices and
-//! makes the same aggregate run ~15-20 % faster (docs/performance.md). LAMMPS does the
-//! equivalent internally (`atom_modify sort`, on by default). Aggregates grown here (BCCA)
-//! are already numbered cluster by cluster, which is as local.
+//! one), nearly every read of the far partner misses the cache.
+//!
+//! Two renumberings are offered. *Morton* (Z-curve) order of cells of side 2 r0 puts most
+//! partners within a few indices (median |i - j| = 5 on the benchmark aggregate) but keeps a
+//! tail of pairs that straddle the curve's big octant boundaries: 6 % of the pairs of a
+//! 137 000-monomer aggregate are more than 2048 indices apart, 1 % more than 32 768, and
+//! on systems larger than the cache each of those reads waits for main memory. *Reverse
+//! Cuthill-McKee* (RCM) numbers the contact graph breadth first from a peripheral monomer
+//! (Cuthill & McKee 1969; George & Liu 1981, ch. 4), which bounds |i - j| by about two
+//! widths of the breadth-first front: every partner of monomer i lies in a window of a few
+//! thousand indices around i (under 512 at 16 000 monomers, under 8192 at 137 000), which
+//! the cache holds while the pair pass sweeps through it. RCM is the default: against
+//! Morton the engine ran 0.81-0.89 times the time per step at 137 000 monomers and
+//! 0.91-0.95 at 16 000 (docs/performance.md, issue 8 sixth round). LAMMPS sorts its atoms
+//! spatially for the same reason (`atom_modify sort`, on by default). Aggregates grown here
+//! (BCCA) are numbered cluster by cluster, which is local too.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -17,11 +28,17 @@ use std::str::FromStr;
 use glam::DVec3;
 use serde_json::json;
 
+use crate::neighbors::close_pairs;
+use crate::ImportOptions;
+
 /// Numbering of the monomers of an imported aggregate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MonomerOrder {
-    /// Renumbered in Morton order of 2 r0 cells (the file's ids are kept in the provenance).
+    /// Renumbered in reverse Cuthill-McKee order of the contact graph (the file's ids are
+    /// kept in the provenance).
     #[default]
+    Rcm,
+    /// Renumbered in Morton order of 2 r0 cells (the file's ids are kept in the provenance).
     Morton,
     /// In the file's order (ascending atom id for LAMMPS data, line order for XYZ).
     File,
@@ -31,6 +48,7 @@ impl MonomerOrder {
     /// The name used on the command line and in the provenance.
     pub fn name(self) -> &'static str {
         match self {
+            Self::Rcm => "rcm",
             Self::Morton => "morton",
             Self::File => "file",
         }
@@ -47,10 +65,11 @@ impl FromStr for MonomerOrder {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
+            "rcm" => Ok(Self::Rcm),
             "morton" => Ok(Self::Morton),
             "file" => Ok(Self::File),
             other => Err(format!(
-                "unknown monomer order '{other}': use morton or file"
+                "unknown monomer order '{other}': use rcm, morton or file"
             )),
         }
     }
@@ -101,11 +120,111 @@ pub(crate) fn morton_order(positions_cm: &[DVec3], cell_cm: f64) -> Vec<usize> {
     order
 }
 
-/// `positions`, `velocities`, `spins` and the file's `ids` renumbered in `order`, and the
-/// provenance entries that record it ("monomer_order", and "file_ids" = the file id of each
-/// monomer in the new numbering when it differs from the file's).
+/// The monomers `0..n` in reverse Cuthill-McKee order of the graph with edges `edges`
+/// (pairs of monomer indices below `n`; duplicates and self-loops are harmless).
+///
+/// Each connected component is numbered breadth first from a pseudo-peripheral monomer (the
+/// George-Liu search: start at a monomer of least degree, restart from a least-degree monomer
+/// of the last breadth-first level while that lengthens the level structure), neighbours in
+/// increasing degree, ties by index; the whole sequence is then reversed. Components come
+/// in the order of their lowest-numbered monomer (before the reversal). Deterministic: the
+/// result depends only on `n` and the edge set.
+pub(crate) fn rcm_order(n: usize, edges: &[(usize, usize)]) -> Vec<usize> {
+    // Adjacency in CSR form, each list sorted by (degree, index).
+    let mut deg = vec![0usize; n];
+    for &(a, b) in edges {
+        if a != b {
+            deg[a] += 1;
+            deg[b] += 1;
+        }
+    }
+    let mut start = vec![0usize; n + 1];
+    for k in 0..n {
+        start[k + 1] = start[k] + deg[k];
+    }
+    let mut fill = start[..n].to_vec();
+    let mut adj = vec![0usize; start[n]];
+    for &(a, b) in edges {
+        if a != b {
+            adj[fill[a]] = b;
+            fill[a] += 1;
+            adj[fill[b]] = a;
+            fill[b] += 1;
+        }
+    }
+    for k in 0..n {
+        let list = &mut adj[start[k]..start[k + 1]];
+        list.sort_unstable_by_key(|&v| (deg[v], v));
+    }
+    let neighbours = |k: usize| &adj[start[k]..start[k + 1]];
+
+    // Breadth-first levels from `root` within its component: (visit order, level of the
+    // last monomer). `mark` holds the pass number of the monomers visited by this pass.
+    let mut mark = vec![0u32; n];
+    let mut pass = 0u32;
+    let mut bfs = |root: usize, order: &mut Vec<usize>, level: &mut Vec<usize>| {
+        pass += 1;
+        order.clear();
+        level.clear();
+        mark[root] = pass;
+        order.push(root);
+        level.push(0);
+        let mut head = 0;
+        while head < order.len() {
+            let (u, l) = (order[head], level[head]);
+            head += 1;
+            for &v in neighbours(u) {
+                if mark[v] != pass {
+                    mark[v] = pass;
+                    order.push(v);
+                    level.push(l + 1);
+                }
+            }
+        }
+    };
+    let mut placed = vec![false; n];
+    let mut out = Vec::with_capacity(n);
+    let (mut order, mut level) = (Vec::new(), Vec::new());
+    for first in 0..n {
+        if placed[first] {
+            continue;
+        }
+        // The component of `first`: its least-degree monomer starts the peripheral search.
+        bfs(first, &mut order, &mut level);
+        let mut root = *order.iter().min_by_key(|&&v| (deg[v], v)).unwrap_or(&first);
+        bfs(root, &mut order, &mut level);
+        // George & Liu (1981), 4.3.2: a few restarts reach a pseudo-peripheral monomer.
+        for _ in 0..8 {
+            let depth = *level.last().unwrap_or(&0);
+            let last = level.partition_point(|&l| l < depth);
+            let cand = *order[last..]
+                .iter()
+                .min_by_key(|&&v| (deg[v], v))
+                .unwrap_or(&root);
+            let (mut o2, mut l2) = (Vec::new(), Vec::new());
+            bfs(cand, &mut o2, &mut l2);
+            if *l2.last().unwrap_or(&0) <= depth {
+                break;
+            }
+            (root, order, level) = (cand, o2, l2);
+        }
+        // The breadth-first visit with neighbours by increasing degree is Cuthill-McKee.
+        for &v in &order {
+            placed[v] = true;
+        }
+        out.extend_from_slice(&order);
+    }
+    out.reverse();
+    out
+}
+
+/// `positions`, `velocities`, `spins` and the file's `ids` renumbered in `options.order`, and
+/// the provenance entries that record it ("monomer_order", and "file_ids" = the file id of
+/// each monomer in the new numbering when it differs from the file's). RCM numbers the graph
+/// of the pairs closer than `2 r0 (1 + options.contact_tolerance)`, the contacts the import
+/// makes.
 pub(crate) fn renumber(
-    order: MonomerOrder,
+    options: &ImportOptions,
     r0_cm: f64,
     positions: Vec<DVec3>,
     velocities: Vec<DVec3>,
@@ -113,11 +232,22 @@ pub(crate) fn renumber(
     ids: Vec<i64>,
     p: &mut BTreeMap<String, serde_json::Value>,
 ) -> (Vec<DVec3>, Vec<DVec3>, Vec<DVec3>) {
+    let order = options.order;
     p.insert("monomer_order".into(), json!(order.name()));
     if order == MonomerOrder::File {
         return (positions, velocities, spins);
     }
-    let perm = morton_order(&positions, 2.0 * r0_cm);
+    let perm = match order {
+        MonomerOrder::Rcm => {
+            let cutoff = 2.0 * r0_cm * (1.0 + options.contact_tolerance);
+            let edges: Vec<(usize, usize)> = close_pairs(&positions, None, cutoff)
+                .iter()
+                .map(|p| (p.i, p.j))
+                .collect();
+            rcm_order(positions.len(), &edges)
+        }
+        _ => morton_order(&positions, 2.0 * r0_cm),
+    };
     if perm.iter().enumerate().all(|(k, &m)| k == m) {
         return (positions, velocities, spins);
     }
@@ -132,6 +262,103 @@ pub(crate) fn renumber(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// Largest |position(a) - position(b)| over the edges (the bandwidth of the numbering).
+    fn bandwidth(order: &[usize], edges: &[(usize, usize)]) -> usize {
+        let mut at = vec![0usize; order.len()];
+        for (k, &v) in order.iter().enumerate() {
+            at[v] = k;
+        }
+        edges
+            .iter()
+            .map(|&(a, b)| at[a].abs_diff(at[b]))
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// A path whose monomers are numbered out of order (k -> 17 k mod 50, a bijection)
+    /// comes back in path order: bandwidth 1, the least possible.
+    #[test]
+    fn rcm_straightens_a_shuffled_path() {
+        let label = |k: usize| (17 * k) % 50;
+        let edges: Vec<_> = (0..49).map(|k| (label(k), label(k + 1))).collect();
+        let order = rcm_order(50, &edges);
+        assert_eq!(bandwidth(&order, &edges), 1);
+        // In the shuffled labels the same path has bandwidth 33 (steps of 17 or -33).
+        assert_eq!(bandwidth(&(0..50).collect::<Vec<_>>(), &edges), 33);
+    }
+
+    /// A 5 x 30 strip of a square lattice, shuffled: a breadth-first numbering puts the two
+    /// ends of every edge in the same or neighbouring levels, so its bandwidth is at most
+    /// twice the widest level; from a corner of the strip (where the peripheral search
+    /// ends) the levels are anti-diagonals of at most 5 monomers, so the bound is 10, against
+    /// 115 for the shuffled numbering (neighbours 37 or 185 = 35 mod 150 labels apart).
+    #[test]
+    fn rcm_bandwidth_of_a_strip_is_bounded_by_its_width() {
+        let (w, h) = (5usize, 30usize);
+        let n = w * h;
+        let label = |x: usize, y: usize| (37 * (y * w + x)) % n;
+        let mut edges = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                if x + 1 < w {
+                    edges.push((label(x, y), label(x + 1, y)));
+                }
+                if y + 1 < h {
+                    edges.push((label(x, y), label(x, y + 1)));
+                }
+            }
+        }
+        let order = rcm_order(n, &edges);
+        let bw = bandwidth(&order, &edges);
+        assert!(bw <= 2 * w, "bandwidth {bw}");
+        assert_eq!(bandwidth(&(0..n).collect::<Vec<_>>(), &edges), 115);
+    }
+
+    proptest! {
+        /// Any graph (duplicated edges and self-loops included): the order is a permutation,
+        /// every connected component occupies consecutive positions (each is numbered
+        /// breadth first in one piece), and the order does not depend on how the edges are
+        /// listed.
+        #[test]
+        fn rcm_is_a_permutation_with_contiguous_components(
+            n in 1usize..60,
+            raw in prop::collection::vec((0usize..60, 0usize..60), 0..120),
+        ) {
+            let edges: Vec<_> = raw.iter().map(|&(a, b)| (a % n, b % n)).collect();
+            let order = rcm_order(n, &edges);
+            let mut seen = order.clone();
+            seen.sort_unstable();
+            prop_assert_eq!(seen, (0..n).collect::<Vec<_>>());
+            // Component labels by repeated relaxation (small graphs).
+            let mut comp: Vec<usize> = (0..n).collect();
+            loop {
+                let mut changed = false;
+                for &(a, b) in &edges {
+                    let m = comp[a].min(comp[b]);
+                    if comp[a] != m || comp[b] != m {
+                        comp[a] = m;
+                        comp[b] = m;
+                        changed = true;
+                    }
+                }
+                if !changed {
+                    break;
+                }
+            }
+            let mut finished = std::collections::HashSet::new();
+            for w in order.windows(2) {
+                if comp[w[0]] != comp[w[1]] {
+                    prop_assert!(finished.insert(comp[w[0]]), "component split: {:?}", order);
+                }
+            }
+            prop_assert!(!finished.contains(&comp[*order.last().unwrap()]));
+            let mut rev: Vec<_> = edges.iter().rev().map(|&(a, b)| (b, a)).collect();
+            rev.extend_from_slice(&edges);
+            prop_assert_eq!(rcm_order(n, &rev), order);
+        }
+    }
 
     /// The Z-curve interleaves x, y, z bits: (1, 0, 0) -> 1, (0, 1, 0) -> 2, (0, 0, 1) -> 4,
     /// (3, 3, 3) -> 63 (definition of the Morton key).

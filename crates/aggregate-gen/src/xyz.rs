@@ -126,7 +126,7 @@ pub fn read_xyz(
     let ids = (1..=n as i64).collect();
     let zeros = vec![DVec3::ZERO; n];
     let (positions, _, _) = renumber(
-        options.order,
+        options,
         material.r0_cm,
         positions,
         zeros.clone(),

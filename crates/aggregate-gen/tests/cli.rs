@@ -279,7 +279,7 @@ fn bad_input_fails_cleanly() {
         dir,
     );
     assert!(
-        e.contains("random") && e.contains("morton") && e.contains("file"),
+        e.contains("random") && e.contains("rcm") && e.contains("morton") && e.contains("file"),
         "{e}"
     );
     only_files(dir, &["b.json", "cut.json", "v9.json", "bad.data"]);
