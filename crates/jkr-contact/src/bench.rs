@@ -208,20 +208,32 @@ pub fn run_bench(
     Ok(r)
 }
 
+/// The engine of `state` with `config`, its boundary taken from the state.
+fn engine_of(state: &BenchState, mut config: EngineConfig) -> Result<Engine, EngineError> {
+    config.boundary = match state.box_side_cm {
+        Some(side_cm) => Boundary::Periodic { side_cm },
+        None => Boundary::Open,
+    };
+    Engine::new(
+        &state.material,
+        state.positions_cm.clone(),
+        state.velocities_cm_s.clone(),
+        state.angular_velocities_rad_s.clone(),
+        state.contacts.clone(),
+        config,
+    )
+}
+
 /// Times `steps` steps of an engine built from `state` with `config` (its boundary is taken
 /// from the state) for each thread count. The report's seed is 0.
 pub fn run_bench_state(
     state: &BenchState,
-    mut config: EngineConfig,
+    config: EngineConfig,
     steps: u64,
     threads: &[usize],
 ) -> Result<BenchReport, EngineError> {
     let material = &state.material;
     let c = material.constants()?;
-    config.boundary = match state.box_side_cm {
-        Some(side_cm) => Boundary::Periodic { side_cm },
-        None => Boundary::Open,
-    };
     let monomers = state.positions_cm.len();
     let mut runs = Vec::new();
     let mut finals: Vec<Vec<DVec3>> = Vec::new();
@@ -237,14 +249,7 @@ pub fn run_bench_state(
             })?;
         let (run, fin) = pool.install(|| -> Result<(BenchRun, Vec<DVec3>), EngineError> {
             let n = monomers;
-            let mut e = Engine::new(
-                material,
-                state.positions_cm.clone(),
-                state.velocities_cm_s.clone(),
-                state.angular_velocities_rad_s.clone(),
-                state.contacts.clone(),
-                config,
-            )?;
+            let mut e = engine_of(state, config)?;
             contacts_initial = e.contact_count();
             // Warm-up (first touches, buffers at capacity).
             e.run(10);
@@ -297,4 +302,213 @@ pub fn run_bench_state(
         runs,
         bit_identical,
     })
+}
+
+/// Options of [`compare_states`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CompareOptions {
+    /// Rayon threads of the engines.
+    pub threads: usize,
+    /// Timed calls in all (each runs one state, chosen at random).
+    pub calls: usize,
+    /// Monomer-steps per call: a state of n monomers runs round(this / n) steps per call, at
+    /// least one, so that every call takes about the same time whatever the size.
+    pub monomer_steps_per_call: u64,
+    /// Seed of the choice of state per call.
+    pub seed: u64,
+}
+
+/// One state of a [`CompareReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompareEntry {
+    /// Monomers.
+    pub monomers: usize,
+    /// Steps per call.
+    pub steps_per_call: u64,
+    /// Calls that ran this state.
+    pub calls: usize,
+    /// Calls whose time entered the statistics: all but the first four (warm-up) and, when
+    /// at least three calls remain without one, those with a pair-list rebuild.
+    pub timed_calls: usize,
+    /// Calls with a pair-list rebuild (left out of the statistics when enough remain).
+    pub calls_with_rebuild: usize,
+    /// Median over the timed calls of the wall time per monomer-step (ns).
+    pub median_ns_per_monomer_step: f64,
+    /// Lower quartile of the same (ns): the least disturbed calls on a busy machine.
+    pub lower_quartile_ns_per_monomer_step: f64,
+    /// `median_ns_per_monomer_step` divided by that of the first state.
+    pub median_ratio_to_first: f64,
+}
+
+/// The result of [`compare_states`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompareReport {
+    /// The options it ran with.
+    pub options: CompareOptions,
+    /// One entry per state, in the order given.
+    pub states: Vec<CompareEntry>,
+}
+
+/// Warm-up calls per state left out of [`compare_states`]' statistics.
+const COMPARE_WARMUP_CALLS: usize = 4;
+
+/// Times several engine states in one process, alternating: every call runs one state,
+/// chosen at random (seeded), for about `monomer_steps_per_call` monomer-steps, and each
+/// state's calls are summarised by their median and lower quartile of the time per
+/// monomer-step. On a shared machine whose speed drifts with the neighbours' load, separate
+/// processes run at different moments and compare the load as much as the states; calls
+/// interleaved at random see the same load on average (docs/performance.md, issue 8: repeated
+/// comparisons of the same pair of states agree within a few per cent where separate runs
+/// scatter by 10-25 %). The random choice
+/// matters: alternating by call parity aliased with something periodic on the development
+/// host. `dt_s` replaces the engine's default time step when given.
+pub fn compare_states(
+    states: &[BenchState],
+    dt_s: Option<f64>,
+    options: &CompareOptions,
+) -> Result<CompareReport, EngineError> {
+    let min_calls = states.len() * (COMPARE_WARMUP_CALLS + 3);
+    if options.calls < min_calls {
+        return Err(EngineError::Parameter {
+            name: "calls",
+            value: options.calls as f64,
+            allowed: "at least 7 per state (4 warm-up calls, 3 timed)",
+        });
+    }
+    if options.monomer_steps_per_call == 0 {
+        return Err(EngineError::Parameter {
+            name: "monomer_steps_per_call",
+            value: 0.0,
+            allowed: ">= 1",
+        });
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.max(1))
+        .build()
+        .map_err(|_| EngineError::Parameter {
+            name: "threads",
+            value: options.threads as f64,
+            allowed: "a thread count the system can start",
+        })?;
+    pool.install(|| {
+        let mut engines = Vec::with_capacity(states.len());
+        for st in states {
+            let c = st.material.constants()?;
+            let mut config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+            if let Some(dt) = dt_s {
+                config.dt_s = dt;
+            }
+            engines.push(engine_of(st, config)?);
+        }
+        let steps: Vec<u64> = engines
+            .iter()
+            .map(|e| {
+                ((options.monomer_steps_per_call as f64 / e.len().max(1) as f64).round() as u64)
+                    .max(1)
+            })
+            .collect();
+        // Per state: (ns per monomer-step, had a rebuild) of every call after the warm-up.
+        let mut times: Vec<Vec<(f64, bool)>> = vec![Vec::new(); engines.len()];
+        let mut calls = vec![0usize; engines.len()];
+        let mut rng = Pcg64::seed_from_u64(options.seed);
+        for _ in 0..options.calls {
+            let k = rng.random_range(0..engines.len());
+            let e = &mut engines[k];
+            let r0 = e.pair_list_rebuilds();
+            let t0 = Instant::now();
+            e.run(steps[k]);
+            let ns = t0.elapsed().as_secs_f64() * 1e9 / (steps[k] as f64 * e.len().max(1) as f64);
+            calls[k] += 1;
+            if calls[k] > COMPARE_WARMUP_CALLS {
+                times[k].push((ns, e.pair_list_rebuilds() != r0));
+            }
+        }
+        let mut out: Vec<CompareEntry> = Vec::with_capacity(engines.len());
+        for (k, t) in times.iter().enumerate() {
+            let calls_with_rebuild = t.iter().filter(|x| x.1).count();
+            let mut v: Vec<f64> = if t.len() - calls_with_rebuild >= 3 {
+                t.iter().filter(|x| !x.1).map(|x| x.0).collect()
+            } else {
+                t.iter().map(|x| x.0).collect()
+            };
+            let med = median(&mut v);
+            let q1 = v.get(v.len() / 4).copied().unwrap_or(f64::NAN);
+            out.push(CompareEntry {
+                monomers: engines[k].len(),
+                steps_per_call: steps[k],
+                calls: calls[k],
+                timed_calls: v.len(),
+                calls_with_rebuild,
+                median_ns_per_monomer_step: med,
+                lower_quartile_ns_per_monomer_step: q1,
+                median_ratio_to_first: f64::NAN,
+            });
+        }
+        let first = out
+            .first()
+            .map_or(f64::NAN, |e| e.median_ns_per_monomer_step);
+        for e in &mut out {
+            e.median_ratio_to_first = e.median_ns_per_monomer_step / first;
+        }
+        Ok(CompareReport {
+            options: *options,
+            states: out,
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small_state(seed: u64) -> BenchState {
+        let m = Material::ice();
+        let (pos, vel) = random_aggregate(&m, 200, seed, 0.05, 100.0).unwrap();
+        let n = pos.len();
+        BenchState {
+            material: m,
+            positions_cm: pos,
+            velocities_cm_s: vel,
+            angular_velocities_rad_s: vec![DVec3::ZERO; n],
+            contacts: vec![],
+            box_side_cm: None,
+        }
+    }
+
+    /// Every call runs exactly one state; the warm-up calls are left out; the steps per call
+    /// follow the monomer count; the first state's ratio to itself is 1.
+    #[test]
+    fn compare_accounts_for_every_call() {
+        let states = [small_state(1), small_state(2)];
+        let o = CompareOptions {
+            threads: 1,
+            calls: 40,
+            monomer_steps_per_call: 1000,
+            seed: 3,
+        };
+        let r = compare_states(&states, None, &o).unwrap();
+        assert_eq!(r.states.iter().map(|e| e.calls).sum::<usize>(), 40);
+        for e in &r.states {
+            assert_eq!(e.monomers, 200);
+            assert_eq!(e.steps_per_call, 5); // 1000 / 200
+            let kept = e.calls - COMPARE_WARMUP_CALLS;
+            assert!(e.timed_calls == kept || e.timed_calls == kept - e.calls_with_rebuild);
+            assert!(e.lower_quartile_ns_per_monomer_step <= e.median_ns_per_monomer_step);
+            assert!(e.median_ns_per_monomer_step > 0.0);
+        }
+        assert_eq!(r.states[0].median_ratio_to_first, 1.0);
+    }
+
+    #[test]
+    fn compare_rejects_too_few_calls() {
+        let states = [small_state(1), small_state(2)];
+        let o = CompareOptions {
+            threads: 1,
+            calls: 13,
+            monomer_steps_per_call: 1000,
+            seed: 3,
+        };
+        let e = compare_states(&states, None, &o).unwrap_err().to_string();
+        assert!(e.contains("calls") && e.contains("13"), "{e}");
+    }
 }

@@ -78,6 +78,40 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Time several engine states in one process, alternating at random call by call (the
+    /// way to compare numberings, sizes or builds' inputs on a busy machine).
+    Compare {
+        /// Engine state (aggregate JSON file); give it once per state, the first is the
+        /// reference of the ratios.
+        #[arg(long = "state", value_name = "FILE", required = true)]
+        states: Vec<std::path::PathBuf>,
+        /// Time step (s) [default: the engine default, 0.05 t_c].
+        #[arg(long)]
+        dt_s: Option<f64>,
+        /// Rayon threads.
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Timed calls in all (at least 7 per state).
+        #[arg(long, default_value_t = 400)]
+        calls: usize,
+        /// Monomer-steps per call (a state of n monomers runs round(this / n) steps).
+        #[arg(long, default_value_t = 160_000)]
+        monomer_steps_per_call: u64,
+        /// Seed of the random choice of state per call.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// An engine state file.
+fn read_state(
+    path: &std::path::Path,
+) -> Result<jkr_contact::bench::BenchState, Box<dyn std::error::Error>> {
+    let text = std::fs::read(path).map_err(|e| format!("--state {}: {e}", path.display()))?;
+    Ok(serde_json::from_slice(&text).map_err(|e| format!("--state {}: {e}", path.display()))?)
 }
 
 fn main() -> ExitCode {
@@ -149,10 +183,7 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
                     jkr_contact::bench::run_bench(&m, monomers, steps, &threads, seed)?
                 }
                 Some(path) => {
-                    let text = std::fs::read(&path)
-                        .map_err(|e| format!("--state {}: {e}", path.display()))?;
-                    let st: jkr_contact::bench::BenchState = serde_json::from_slice(&text)
-                        .map_err(|e| format!("--state {}: {e}", path.display()))?;
+                    let st = read_state(&path)?;
                     let c = st.material.constants()?;
                     let mut config = jkr_contact::engine::EngineConfig::with_default_dt(
                         &c,
@@ -177,6 +208,59 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
                     "threads {}: {:.3e} monomer-steps/s (median 10-step chunk {:.3e}), {:.3e} contact-updates/s, {} steps in {:.2} s, {:.0} bytes/monomer\n",
                     run.threads, run.monomer_steps_per_s, run.median_chunk_monomer_steps_per_s, run.contact_updates_per_s, run.steps, run.wall_s,
                     run.memory_bytes as f64 / r.monomers.max(1) as f64
+                ));
+            }
+            Ok(out.trim_end().to_string())
+        }
+        Command::Compare {
+            states,
+            dt_s,
+            threads,
+            calls,
+            monomer_steps_per_call,
+            seed,
+            json,
+        } => {
+            if threads == 0 {
+                return Err("--threads: allowed a count >= 1".into());
+            }
+            if let Some(dt) = dt_s {
+                if !(dt.is_finite() && dt > 0.0) {
+                    return Err(format!("--dt-s {dt}: allowed a time step > 0 s").into());
+                }
+            }
+            let st = states
+                .iter()
+                .map(|p| read_state(p))
+                .collect::<Result<Vec<_>, _>>()?;
+            let o = jkr_contact::bench::CompareOptions {
+                threads,
+                calls,
+                monomer_steps_per_call,
+                seed,
+            };
+            let r = jkr_contact::bench::compare_states(&st, dt_s, &o)?;
+            if json {
+                let mut v = serde_json::to_value(&r)?;
+                for (e, p) in v["states"]
+                    .as_array_mut()
+                    .into_iter()
+                    .flatten()
+                    .zip(&states)
+                {
+                    e["file"] = serde_json::json!(p.display().to_string());
+                }
+                return Ok(serde_json::to_string_pretty(&v)?);
+            }
+            let mut out = format!(
+                "{} calls on {threads} thread(s), ~{monomer_steps_per_call} monomer-steps each, seed {seed}\n",
+                calls
+            );
+            for (e, p) in r.states.iter().zip(&states) {
+                out.push_str(&format!(
+                    "{}: {} monomers, {} steps/call, {} timed calls ({} with a rebuild): median {:.1} ns/monomer-step, lower quartile {:.1}, median / first {:.3}\n",
+                    p.display(), e.monomers, e.steps_per_call, e.timed_calls, e.calls_with_rebuild,
+                    e.median_ns_per_monomer_step, e.lower_quartile_ns_per_monomer_step, e.median_ratio_to_first
                 ));
             }
             Ok(out.trim_end().to_string())
