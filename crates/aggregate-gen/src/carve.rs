@@ -12,6 +12,7 @@ use serde_json::json;
 use crate::components::largest_connected_component;
 use crate::error::{AggregateError, Result};
 use crate::format::{Aggregate, ContactRecord};
+use crate::order::rcm_renumbered;
 use crate::progress::{NoProgress, Progress};
 use crate::sim::{
     record_relaxation, relax_in_place, remove_rigid_rotation, to_centre_of_mass_frame, RelaxParams,
@@ -78,6 +79,16 @@ pub fn carve_with_progress(
     let side = cell.box_side_cm.unwrap_or_default();
     let centre = DVec3::splat(0.5 * side);
     let mut sphere = carve_sphere(&cell, centre, 0.5 * side);
+    if params.merge_eight {
+        // The tiles are numbered copy after copy, so contacts across their faces join
+        // monomers up to 7 N apart and the engine's reads of them miss the cache. In reverse
+        // Cuthill-McKee order every partner lies within ~1100 indices: undamped steps of the
+        // 68k-monomer pebble take 0.82 of the time, a 400-step collision 0.95 with its
+        // set-up, the damped relaxation 0.96 (docs/performance.md, issue 8 sixth round); the
+        // relaxed pebble is the same (68568 kept, same E_kin digits). A single cell keeps
+        // the BCCA numbering, cluster by cluster, which is as fast at ~9k monomers.
+        sphere = rcm_renumbered(&sphere).0;
+    }
     let carved = sphere.monomers();
     let relax_report = match &params.relax {
         Some(rp) => Some(relax_in_place(&mut sphere, rp, progress)?),
@@ -95,6 +106,10 @@ pub fn carve_with_progress(
     };
     let mut p = BTreeMap::new();
     p.insert("merge_eight".into(), json!(params.merge_eight));
+    p.insert(
+        "monomer_order".into(),
+        json!(if params.merge_eight { "rcm" } else { "cell" }),
+    );
     p.insert("cell_side_cm".into(), json!(side));
     p.insert("sphere_radius_cm".into(), json!(0.5 * side));
     p.insert("cell_monomers".into(), json!(report.cell_monomers));
@@ -293,5 +308,74 @@ mod tests {
         // Rings of 12 along x: half of the x-boundary contacts are now internal.
         let shifted = big.contacts.iter().filter(|c| c.shift != [0, 0, 0]).count();
         assert_eq!(shifted, 4);
+    }
+
+    /// A periodic simple-cubic lattice of 3 x 3 x 3 monomers at spacing 2 r0 (box 6 r0), every
+    /// nearest neighbour in contact.
+    fn lattice() -> Aggregate {
+        let m = Material::ice();
+        let r0 = m.r0_cm;
+        let idx = |x: usize, y: usize, z: usize| x + 3 * y + 9 * z;
+        let mut pos = vec![DVec3::ZERO; 27];
+        for z in 0..3 {
+            for y in 0..3 {
+                for x in 0..3 {
+                    pos[idx(x, y, z)] = (DVec3::new(x as f64, y as f64, z as f64) * 2.0 + 1.0) * r0;
+                }
+            }
+        }
+        let mut agg = Aggregate::at_rest(m, pos);
+        agg.box_side_cm = Some(6.0 * r0);
+        for z in 0..3 {
+            for y in 0..3 {
+                for x in 0..3 {
+                    let k = [x, y, z];
+                    for a in 0..3 {
+                        let mut q = k;
+                        q[a] = (k[a] + 1) % 3;
+                        let mut shift = [0i32; 3];
+                        shift[a] = if k[a] == 2 { 1 } else { 0 };
+                        let (i, j) = (idx(k[0], k[1], k[2]), idx(q[0], q[1], q[2]));
+                        let mut e = DVec3::ZERO;
+                        e[a] = 1.0;
+                        agg.contacts.push(if i < j {
+                            ContactRecord::fresh(i, j, shift, e)
+                        } else {
+                            ContactRecord::fresh(j, i, [-shift[0], -shift[1], -shift[2]], -e)
+                        });
+                    }
+                }
+            }
+        }
+        agg.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
+        agg.validate().unwrap();
+        agg
+    }
+
+    /// The eight-cell pebble is renumbered in RCM order. In the tiling the eight copies are
+    /// numbered one after another, so contacts across the tile faces join monomers far
+    /// apart (here up to 59 indices among the 136 kept); renumbered, the same monomers and
+    /// contacts span at most two breadth-first levels (28 here).
+    #[test]
+    fn eight_cell_pebble_is_renumbered_locally() {
+        let agg = lattice();
+        let params = CarveParams {
+            merge_eight: true,
+            relax: None,
+        };
+        let (out, report) = carve_with_progress(&agg, &params, &mut NoProgress).unwrap();
+        let prov = &out.provenance.last().unwrap().parameters;
+        assert_eq!(prov["monomer_order"], "rcm");
+        let plain = {
+            let cell = tile_two_by_two(&agg);
+            let l = cell.box_side_cm.unwrap();
+            largest_connected_component(&carve_sphere(&cell, DVec3::splat(0.5 * l), 0.5 * l))
+        };
+        assert_eq!(out.monomers(), plain.monomers());
+        assert_eq!(out.contacts.len(), plain.contacts.len());
+        assert_eq!(report.kept_monomers, plain.monomers());
+        let far = |a: &Aggregate| a.contacts.iter().map(|c| c.j - c.i).max().unwrap_or(0);
+        assert_eq!((out.monomers(), far(&plain)), (136, 59));
+        assert!(far(&out) <= 30, "bandwidth {}", far(&out));
     }
 }

@@ -28,6 +28,7 @@ use std::str::FromStr;
 use glam::DVec3;
 use serde_json::json;
 
+use crate::format::{Aggregate, ContactRecord};
 use crate::neighbors::close_pairs;
 use crate::ImportOptions;
 
@@ -218,6 +219,47 @@ pub(crate) fn rcm_order(n: usize, edges: &[(usize, usize)]) -> Vec<usize> {
     out
 }
 
+/// `agg` with its monomers renumbered in reverse Cuthill-McKee order of its contacts
+/// ([`rcm_order`]): monomer k of the result is monomer `order[k]` of `agg`, and the order is
+/// returned too. Contacts keep their history; where the new numbers would reverse a pair its
+/// ends are swapped as the engine does (pointers exchanged, image shift negated, twist angle
+/// unchanged: e -> -e and omega_i - omega_j flips together), and the list is sorted by
+/// (i, j, shift).
+pub(crate) fn rcm_renumbered(agg: &Aggregate) -> (Aggregate, Vec<usize>) {
+    let edges: Vec<(usize, usize)> = agg.contacts.iter().map(|c| (c.i, c.j)).collect();
+    let order = rcm_order(agg.monomers(), &edges);
+    let mut new_id = vec![0usize; order.len()];
+    for (k, &old) in order.iter().enumerate() {
+        new_id[old] = k;
+    }
+    let pick = |v: &[DVec3]| order.iter().map(|&k| v[k]).collect::<Vec<_>>();
+    let mut out = agg.clone();
+    out.positions_cm = pick(&agg.positions_cm);
+    out.velocities_cm_s = pick(&agg.velocities_cm_s);
+    out.angular_velocities_rad_s = pick(&agg.angular_velocities_rad_s);
+    out.contacts = agg
+        .contacts
+        .iter()
+        .map(|c| {
+            let (i, j) = (new_id[c.i], new_id[c.j]);
+            if i < j {
+                ContactRecord { i, j, ..*c }
+            } else {
+                ContactRecord {
+                    i: j,
+                    j: i,
+                    shift: [-c.shift[0], -c.shift[1], -c.shift[2]],
+                    n_i: c.n_j,
+                    n_j: c.n_i,
+                    twist_rad: c.twist_rad,
+                }
+            }
+        })
+        .collect();
+    out.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
+    (out, order)
+}
+
 /// `positions`, `velocities`, `spins` and the file's `ids` renumbered in `options.order`, and
 /// the provenance entries that record it ("monomer_order", and "file_ids" = the file id of
 /// each monomer in the new numbering when it differs from the file's). RCM numbers the graph
@@ -314,6 +356,75 @@ mod tests {
         let bw = bandwidth(&order, &edges);
         assert!(bw <= 2 * w, "bandwidth {bw}");
         assert_eq!(bandwidth(&(0..n).collect::<Vec<_>>(), &edges), 115);
+    }
+
+    /// A chain of 40 monomers along x numbered out of order, with contact pointers set
+    /// apart per monomer: after the renumbering every contact joins the same two monomers
+    /// (found by position) with the same pointer on each, i < j, sorted, the bandwidth 1.
+    #[test]
+    fn rcm_renumbered_keeps_every_contact_and_its_history() {
+        let m = jkr_contact::Material::ice();
+        let r0 = m.r0_cm;
+        let label = |k: usize| (13 * k) % 40;
+        let mut pos = vec![DVec3::ZERO; 40];
+        for k in 0..40 {
+            pos[label(k)] = DVec3::new(2.0 * r0 * k as f64, 0.0, 0.0);
+        }
+        let mut agg = Aggregate::at_rest(m, pos);
+        for k in 0..39 {
+            let (a, b) = (label(k), label(k + 1));
+            // Pointers tilted by a per-contact angle, so that each end is recognisable.
+            let t = 0.01 * k as f64;
+            let e = DVec3::new(t.cos(), t.sin(), 0.0);
+            let (i, j, n_i, n_j) = if a < b { (a, b, e, -e) } else { (b, a, -e, e) };
+            agg.contacts.push(ContactRecord {
+                i,
+                j,
+                shift: [0; 3],
+                n_i,
+                n_j,
+                twist_rad: 0.1 * k as f64,
+            });
+        }
+        agg.contacts.sort_by_key(|c| (c.i, c.j));
+        agg.validate().unwrap();
+        let (out, order) = rcm_renumbered(&agg);
+        out.validate().unwrap();
+        assert!(out
+            .contacts
+            .windows(2)
+            .all(|w| (w[0].i, w[0].j) < (w[1].i, w[1].j)));
+        let edges: Vec<_> = out.contacts.iter().map(|c| (c.i, c.j)).collect();
+        assert_eq!(bandwidth(&(0..40).collect::<Vec<_>>(), &edges), 1);
+        for (k, &old) in order.iter().enumerate() {
+            assert_eq!(out.positions_cm[k], agg.positions_cm[old]);
+        }
+        // The same contacts keyed by the positions of their ends, pointer with each end.
+        let key = |a: &Aggregate, c: &ContactRecord| {
+            let (pi, pj) = (a.positions_cm[c.i].x, a.positions_cm[c.j].x);
+            if pi < pj {
+                (
+                    pi.to_bits(),
+                    pj.to_bits(),
+                    c.n_i.to_array(),
+                    c.n_j.to_array(),
+                    c.twist_rad.to_bits(),
+                )
+            } else {
+                (
+                    pj.to_bits(),
+                    pi.to_bits(),
+                    c.n_j.to_array(),
+                    c.n_i.to_array(),
+                    c.twist_rad.to_bits(),
+                )
+            }
+        };
+        let mut want: Vec<_> = agg.contacts.iter().map(|c| key(&agg, c)).collect();
+        let mut got: Vec<_> = out.contacts.iter().map(|c| key(&out, c)).collect();
+        want.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        got.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(got, want);
     }
 
     proptest! {
