@@ -159,8 +159,9 @@ pub(crate) fn rcm_order(n: usize, edges: &[(usize, usize)]) -> Vec<usize> {
     }
     let neighbours = |k: usize| &adj[start[k]..start[k + 1]];
 
-    // Breadth-first levels from `root` within its component: (visit order, level of the
-    // last monomer). `mark` holds the pass number of the monomers visited by this pass.
+    // Breadth first from `root` through its component: fills `order` (the visit order) and
+    // `level` (each visited monomer's distance from `root`, non-decreasing along `order`).
+    // `mark` holds the number of the pass that last visited each monomer.
     let mut mark = vec![0u32; n];
     let mut pass = 0u32;
     let mut bfs = |root: usize, order: &mut Vec<usize>, level: &mut Vec<usize>| {
