@@ -208,6 +208,29 @@ pub fn run_bench(
     Ok(r)
 }
 
+/// A rayon pool of `threads` threads (at least one).
+fn pool_of(threads: usize) -> Result<rayon::ThreadPool, EngineError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|_| EngineError::Parameter {
+            name: "threads",
+            value: threads as f64,
+            allowed: "a thread count the system can start",
+        })
+}
+
+/// The engine configuration of `state`'s material without damping: the default time step
+/// (0.05 t_c), or `dt_s` when given (checked by [`Engine::new`]).
+pub fn state_config(state: &BenchState, dt_s: Option<f64>) -> Result<EngineConfig, EngineError> {
+    let c = state.material.constants()?;
+    let mut config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+    if let Some(dt) = dt_s {
+        config.dt_s = dt;
+    }
+    Ok(config)
+}
+
 /// The engine of `state` with `config`, its boundary taken from the state.
 fn engine_of(state: &BenchState, mut config: EngineConfig) -> Result<Engine, EngineError> {
     config.boundary = match state.box_side_cm {
@@ -239,14 +262,7 @@ pub fn run_bench_state(
     let mut finals: Vec<Vec<DVec3>> = Vec::new();
     let mut contacts_initial = 0;
     for &t in threads {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(t.max(1))
-            .build()
-            .map_err(|_| EngineError::Parameter {
-                name: "threads",
-                value: t as f64,
-                allowed: "a thread count the system can start",
-            })?;
+        let pool = pool_of(t)?;
         let (run, fin) = pool.install(|| -> Result<(BenchRun, Vec<DVec3>), EngineError> {
             let n = monomers;
             let mut e = engine_of(state, config)?;
@@ -359,14 +375,21 @@ const COMPARE_WARMUP_CALLS: usize = 4;
 /// processes run at different moments and compare the load as much as the states; calls
 /// interleaved at random see the same load on average (docs/performance.md, issue 8: repeated
 /// comparisons of the same pair of states agree within a few per cent where separate runs
-/// scatter by 10-25 %). The random choice
-/// matters: alternating by call parity aliased with something periodic on the development
-/// host. `dt_s` replaces the engine's default time step when given.
+/// scatter by 10-25 %). The random choice matters: alternating by call parity aliased with
+/// something periodic on the development host. `dt_s` replaces the engine's default time
+/// step when given.
 pub fn compare_states(
     states: &[BenchState],
     dt_s: Option<f64>,
     options: &CompareOptions,
 ) -> Result<CompareReport, EngineError> {
+    if states.is_empty() {
+        return Err(EngineError::Parameter {
+            name: "states",
+            value: 0.0,
+            allowed: "at least one engine state",
+        });
+    }
     let min_calls = states.len() * (COMPARE_WARMUP_CALLS + 3);
     if options.calls < min_calls {
         return Err(EngineError::Parameter {
@@ -382,23 +405,11 @@ pub fn compare_states(
             allowed: ">= 1",
         });
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.threads.max(1))
-        .build()
-        .map_err(|_| EngineError::Parameter {
-            name: "threads",
-            value: options.threads as f64,
-            allowed: "a thread count the system can start",
-        })?;
+    let pool = pool_of(options.threads)?;
     pool.install(|| {
         let mut engines = Vec::with_capacity(states.len());
         for st in states {
-            let c = st.material.constants()?;
-            let mut config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
-            if let Some(dt) = dt_s {
-                config.dt_s = dt;
-            }
-            engines.push(engine_of(st, config)?);
+            engines.push(engine_of(st, state_config(st, dt_s)?)?);
         }
         let steps: Vec<u64> = engines
             .iter()
@@ -475,17 +486,21 @@ mod tests {
         }
     }
 
+    fn options(calls: usize) -> CompareOptions {
+        CompareOptions {
+            threads: 1,
+            calls,
+            monomer_steps_per_call: 1000,
+            seed: 3,
+        }
+    }
+
     /// Every call runs exactly one state; the warm-up calls are left out; the steps per call
     /// follow the monomer count; the first state's ratio to itself is 1.
     #[test]
     fn compare_accounts_for_every_call() {
         let states = [small_state(1), small_state(2)];
-        let o = CompareOptions {
-            threads: 1,
-            calls: 40,
-            monomer_steps_per_call: 1000,
-            seed: 3,
-        };
+        let o = options(40);
         let r = compare_states(&states, None, &o).unwrap();
         assert_eq!(r.states.iter().map(|e| e.calls).sum::<usize>(), 40);
         for e in &r.states {
@@ -499,16 +514,17 @@ mod tests {
         assert_eq!(r.states[0].median_ratio_to_first, 1.0);
     }
 
+    /// Bad options name the value: 13 calls for two states (14 needed), no state at all.
     #[test]
-    fn compare_rejects_too_few_calls() {
+    fn compare_rejects_too_few_calls_and_no_state() {
         let states = [small_state(1), small_state(2)];
-        let o = CompareOptions {
-            threads: 1,
-            calls: 13,
-            monomer_steps_per_call: 1000,
-            seed: 3,
-        };
-        let e = compare_states(&states, None, &o).unwrap_err().to_string();
+        let e = compare_states(&states, None, &options(13))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("calls") && e.contains("13"), "{e}");
+        let e = compare_states(&[], None, &options(40))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("states"), "{e}");
     }
 }

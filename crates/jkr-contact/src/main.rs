@@ -184,15 +184,7 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
                 }
                 Some(path) => {
                     let st = read_state(&path)?;
-                    let c = st.material.constants()?;
-                    let mut config = jkr_contact::engine::EngineConfig::with_default_dt(
-                        &c,
-                        0.0,
-                        jkr_contact::engine::Boundary::Open,
-                    );
-                    if let Some(dt) = dt_s {
-                        config.dt_s = dt;
-                    }
+                    let config = jkr_contact::bench::state_config(&st, dt_s)?;
                     jkr_contact::bench::run_bench_state(&st, config, steps, &threads)?
                 }
             };
@@ -223,11 +215,6 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
         } => {
             if threads == 0 {
                 return Err("--threads: allowed a count >= 1".into());
-            }
-            if let Some(dt) = dt_s {
-                if !(dt.is_finite() && dt > 0.0) {
-                    return Err(format!("--dt-s {dt}: allowed a time step > 0 s").into());
-                }
             }
             let st = states
                 .iter()
