@@ -125,12 +125,11 @@ pub fn read_lammps_data(
         spins.push(w);
     }
     let mut p = BTreeMap::new();
-    let (positions, velocities, spins) =
-        renumber(options, r0, positions, velocities, spins, ids, &mut p);
     let mut agg = Aggregate::at_rest(material.clone(), positions);
     agg.velocities_cm_s = velocities;
     agg.angular_velocities_rad_s = spins;
     agg.contacts = touching_contacts(&agg.positions_cm, None, r0, options.contact_tolerance);
+    let mut agg = renumber(options, agg, &ids, &mut p);
     p.insert("source".into(), json!(path.display().to_string()));
     p.insert(
         "format".into(),

@@ -29,7 +29,6 @@ use glam::DVec3;
 use serde_json::json;
 
 use crate::format::{Aggregate, ContactRecord};
-use crate::neighbors::close_pairs;
 use crate::ImportOptions;
 
 /// Numbering of the monomers of an imported aggregate.
@@ -220,15 +219,13 @@ pub(crate) fn rcm_order(n: usize, edges: &[(usize, usize)]) -> Vec<usize> {
     out
 }
 
-/// `agg` with its monomers renumbered in reverse Cuthill-McKee order of its contacts
-/// ([`rcm_order`]): monomer k of the result is monomer `order[k]` of `agg`, and the order is
-/// returned too. Contacts keep their history; where the new numbers would reverse a pair its
-/// ends are swapped as the engine does (pointers exchanged, image shift negated, twist angle
-/// unchanged: e -> -e and omega_i - omega_j flips together), and the list is sorted by
-/// (i, j, shift).
-pub(crate) fn rcm_renumbered(agg: &Aggregate) -> (Aggregate, Vec<usize>) {
-    let edges: Vec<(usize, usize)> = agg.contacts.iter().map(|c| (c.i, c.j)).collect();
-    let order = rcm_order(agg.monomers(), &edges);
+/// `agg` with its monomers renumbered: monomer k of the result is monomer `order[k]` of
+/// `agg` (a permutation). Contacts keep their history; where the new numbers would reverse a
+/// pair its ends are swapped as the engine does (pointers exchanged, image shift negated,
+/// twist angle unchanged: e -> -e and omega_i - omega_j flip together), and the list is
+/// sorted by (i, j, shift). Fresh contacts along the centre line come out bit for bit as if
+/// they had been made on the renumbered positions (x_i - x_j is exactly -(x_j - x_i)).
+pub(crate) fn permuted(agg: &Aggregate, order: &[usize]) -> Aggregate {
     let mut new_id = vec![0usize; order.len()];
     for (k, &old) in order.iter().enumerate() {
         new_id[old] = k;
@@ -258,48 +255,45 @@ pub(crate) fn rcm_renumbered(agg: &Aggregate) -> (Aggregate, Vec<usize>) {
         })
         .collect();
     out.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
-    (out, order)
+    out
 }
 
-/// `positions`, `velocities`, `spins` and the file's `ids` renumbered in `options.order`, and
-/// the provenance entries that record it ("monomer_order", and "file_ids" = the file id of
-/// each monomer in the new numbering when it differs from the file's). RCM numbers the graph
-/// of the pairs closer than `2 r0 (1 + options.contact_tolerance)`, the contacts the import
-/// makes.
+/// `agg` renumbered in reverse Cuthill-McKee order of its contacts ([`rcm_order`],
+/// [`permuted`]), and that order.
+pub(crate) fn rcm_renumbered(agg: &Aggregate) -> (Aggregate, Vec<usize>) {
+    let edges: Vec<(usize, usize)> = agg.contacts.iter().map(|c| (c.i, c.j)).collect();
+    let order = rcm_order(agg.monomers(), &edges);
+    (permuted(agg, &order), order)
+}
+
+/// An imported aggregate (in the file's order, with its contacts) renumbered in
+/// `options.order`, and the provenance entries that record it ("monomer_order", and
+/// "file_ids" = the file id of each monomer in the new numbering when it differs from the
+/// file's). RCM numbers the graph of the contacts.
 pub(crate) fn renumber(
     options: &ImportOptions,
-    r0_cm: f64,
-    positions: Vec<DVec3>,
-    velocities: Vec<DVec3>,
-    spins: Vec<DVec3>,
-    ids: Vec<i64>,
+    agg: Aggregate,
+    ids: &[i64],
     p: &mut BTreeMap<String, serde_json::Value>,
-) -> (Vec<DVec3>, Vec<DVec3>, Vec<DVec3>) {
+) -> Aggregate {
     let order = options.order;
     p.insert("monomer_order".into(), json!(order.name()));
-    if order == MonomerOrder::File {
-        return (positions, velocities, spins);
-    }
     let perm = match order {
+        MonomerOrder::File => return agg,
         MonomerOrder::Rcm => {
-            let cutoff = 2.0 * r0_cm * (1.0 + options.contact_tolerance);
-            let edges: Vec<(usize, usize)> = close_pairs(&positions, None, cutoff)
-                .iter()
-                .map(|p| (p.i, p.j))
-                .collect();
-            rcm_order(positions.len(), &edges)
+            let edges: Vec<(usize, usize)> = agg.contacts.iter().map(|c| (c.i, c.j)).collect();
+            rcm_order(agg.monomers(), &edges)
         }
-        _ => morton_order(&positions, 2.0 * r0_cm),
+        MonomerOrder::Morton => morton_order(&agg.positions_cm, 2.0 * agg.material.r0_cm),
     };
     if perm.iter().enumerate().all(|(k, &m)| k == m) {
-        return (positions, velocities, spins);
+        return agg;
     }
     p.insert(
         "file_ids".into(),
         json!(perm.iter().map(|&m| ids[m]).collect::<Vec<_>>()),
     );
-    let pick = |v: &[DVec3]| perm.iter().map(|&m| v[m]).collect::<Vec<_>>();
-    (pick(&positions), pick(&velocities), pick(&spins))
+    permuted(&agg, &perm)
 }
 
 #[cfg(test)]

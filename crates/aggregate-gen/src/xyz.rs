@@ -123,17 +123,7 @@ pub fn read_xyz(
     let mut p = BTreeMap::new();
     // XYZ has no ids: a monomer's file id is its 1-based position in the file.
     let n = positions.len();
-    let ids = (1..=n as i64).collect();
-    let zeros = vec![DVec3::ZERO; n];
-    let (positions, _, _) = renumber(
-        options,
-        material.r0_cm,
-        positions,
-        zeros.clone(),
-        zeros,
-        ids,
-        &mut p,
-    );
+    let ids: Vec<i64> = (1..=n as i64).collect();
     let mut agg = Aggregate::at_rest(material.clone(), positions);
     agg.contacts = touching_contacts(
         &agg.positions_cm,
@@ -141,6 +131,7 @@ pub fn read_xyz(
         material.r0_cm,
         options.contact_tolerance,
     );
+    let mut agg = renumber(options, agg, &ids, &mut p);
     p.insert("source".into(), json!(path.display().to_string()));
     p.insert("unit_cm".into(), json!(scale));
     p.insert("contact_tolerance".into(), json!(options.contact_tolerance));
