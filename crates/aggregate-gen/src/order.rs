@@ -14,12 +14,13 @@
 //! Cuthill-McKee* (RCM) numbers the contact graph breadth first from a peripheral monomer
 //! (Cuthill & McKee 1969; George & Liu 1981, ch. 4), which bounds |i - j| by about two
 //! widths of the breadth-first front: every partner of monomer i lies in a window of a few
-//! thousand indices around i (under 512 at 16 000 monomers, under 8192 at 137 000), which
+//! thousand indices around i (max |i - j| 567 at 16 000 monomers, 2170 at 137 000), which
 //! the cache holds while the pair pass sweeps through it. RCM is the default: against
-//! Morton the engine ran 0.81-0.89 times the time per step at 137 000 monomers and
-//! 0.91-0.95 at 16 000 (docs/performance.md, issue 8 sixth round). LAMMPS sorts its atoms
-//! spatially for the same reason (`atom_modify sort`, on by default). Aggregates grown here
-//! (BCCA) are numbered cluster by cluster, which is local too.
+//! Morton the engine took 0.80-0.84 of the time per step at 137 000 monomers and 0.91-0.97
+//! at 16 000 (docs/performance.md, issue 8 sixth round). LAMMPS sorts its atoms spatially
+//! for the same reason (`atom_modify sort`, on by default). Aggregates grown here (BCCA)
+//! are numbered cluster by cluster, which is local too; the eight-cell pebble of `carve`
+//! is renumbered in RCM order (its tiles are numbered copy after copy).
 
 use std::collections::BTreeMap;
 use std::fmt;
