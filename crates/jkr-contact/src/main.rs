@@ -78,8 +78,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Time several engine states in one process, alternating at random call by call (the
-    /// way to compare numberings, sizes or builds' inputs on a busy machine).
+    /// Time several engine states in one process, alternating at random call by call: compares
+    /// numberings or sizes of aggregates on a busy machine, where separate runs differ by the
+    /// host's load.
     Compare {
         /// Engine state (aggregate JSON file); give it once per state, the first is the
         /// reference of the ratios.
@@ -91,7 +92,7 @@ enum Command {
         /// Rayon threads.
         #[arg(long, default_value_t = 1)]
         threads: usize,
-        /// Timed calls in all (at least 7 per state).
+        /// Calls in all, each on one state (at least 7 per state: the first 4 are warm-up).
         #[arg(long, default_value_t = 400)]
         calls: usize,
         /// Monomer-steps per call (a state of n monomers runs round(this / n) steps).
