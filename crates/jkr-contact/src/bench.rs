@@ -4,6 +4,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use glam::DVec3;
+use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
@@ -325,12 +326,13 @@ pub fn run_bench_state(
 pub struct CompareOptions {
     /// Rayon threads of the engines.
     pub threads: usize,
-    /// Timed calls in all (each runs one state, chosen at random).
+    /// Calls in all, each on one state: rounds in which every state runs once, in a random
+    /// order (rounded up to whole rounds).
     pub calls: usize,
     /// Monomer-steps per call: a state of n monomers runs round(this / n) steps per call, at
     /// least one, so that every call takes about the same time whatever the size.
     pub monomer_steps_per_call: u64,
-    /// Seed of the choice of state per call.
+    /// Seed of the order of the states in each round.
     pub seed: u64,
 }
 
@@ -368,9 +370,9 @@ pub struct CompareReport {
 /// Warm-up calls per state left out of [`compare_states`]' statistics.
 const COMPARE_WARMUP_CALLS: usize = 4;
 
-/// Times several engine states in one process, alternating: every call runs one state,
-/// chosen at random (seeded), for about `monomer_steps_per_call` monomer-steps, and each
-/// state's calls are summarised by their median and lower quartile of the time per
+/// Times several engine states in one process, alternating: the calls come in rounds in
+/// which every state runs once, in a random (seeded) order, each for about
+/// `monomer_steps_per_call` monomer-steps, and each state's calls are summarised by their median and lower quartile of the time per
 /// monomer-step. On a shared machine whose speed drifts with the neighbours' load, separate
 /// processes run at different moments and compare the load as much as the states; calls
 /// interleaved at random see the same load on average (docs/performance.md, issue 8: repeated
@@ -422,8 +424,12 @@ pub fn compare_states(
         let mut times: Vec<Vec<(f64, bool)>> = vec![Vec::new(); engines.len()];
         let mut calls = vec![0usize; engines.len()];
         let mut rng = Pcg64::seed_from_u64(options.seed);
-        for _ in 0..options.calls {
-            let k = rng.random_range(0..engines.len());
+        let mut round: Vec<usize> = (0..engines.len()).collect();
+        let rounds = options.calls.div_ceil(engines.len());
+        for k in (0..rounds).flat_map(|_| {
+            round.shuffle(&mut rng);
+            round.clone()
+        }) {
             let e = &mut engines[k];
             let r0 = e.pair_list_rebuilds();
             let t0 = Instant::now();
@@ -495,15 +501,16 @@ mod tests {
         }
     }
 
-    /// Every call runs exactly one state; the warm-up calls are left out; the steps per call
-    /// follow the monomer count; the first state's ratio to itself is 1.
+    /// Every call runs exactly one state, each state as often (rounds); the warm-up calls are
+    /// left out; the steps per call follow the monomer count; the first state's ratio to
+    /// itself is 1.
     #[test]
     fn compare_accounts_for_every_call() {
         let states = [small_state(1), small_state(2)];
         let o = options(40);
         let r = compare_states(&states, None, &o).unwrap();
-        assert_eq!(r.states.iter().map(|e| e.calls).sum::<usize>(), 40);
         for e in &r.states {
+            assert_eq!(e.calls, 20);
             assert_eq!(e.monomers, 200);
             assert_eq!(e.steps_per_call, 5); // 1000 / 200
             let kept = e.calls - COMPARE_WARMUP_CALLS;

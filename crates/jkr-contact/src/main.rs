@@ -78,7 +78,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Time several engine states in one process, alternating at random call by call: compares
+    /// Time several engine states in one process, alternating in random order call by call: compares
     /// numberings or sizes of aggregates on a busy machine, where separate runs differ by the
     /// host's load.
     Compare {
@@ -92,13 +92,14 @@ enum Command {
         /// Rayon threads.
         #[arg(long, default_value_t = 1)]
         threads: usize,
-        /// Calls in all, each on one state (at least 7 per state: the first 4 are warm-up).
+        /// Calls in all, in rounds that run every state once in a random order (at least 7
+        /// per state: the first 4 are warm-up).
         #[arg(long, default_value_t = 400)]
         calls: usize,
         /// Monomer-steps per call (a state of n monomers runs round(this / n) steps).
         #[arg(long, default_value_t = 160_000)]
         monomer_steps_per_call: u64,
-        /// Seed of the random choice of state per call.
+        /// Seed of the random order within each round.
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Print JSON.

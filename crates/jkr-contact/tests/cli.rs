@@ -110,6 +110,10 @@ fn bad_input_exits_non_zero_with_the_value_named() {
             "k_n = -1",
         ),
         (vec!["bench", "--threads", "0"], "--threads"),
+        (
+            vec!["compare", "--state", "no-such-state.json"],
+            "no-such-state.json",
+        ),
     ] {
         let out = cli(&args);
         assert!(!out.status.success(), "{args:?}");
@@ -117,4 +121,56 @@ fn bad_input_exits_non_zero_with_the_value_named() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+/// `compare` on two copies of a small state file: both entries reported with their size and
+/// steps per call, half the calls each, the first state the reference (ratio 1); too
+/// few calls are refused with the value named.
+#[test]
+fn compare_reports_each_state() {
+    let m = jkr_contact::Material::ice();
+    let (pos, vel) = jkr_contact::bench::random_aggregate(&m, 300, 4, 0.05, 100.0).unwrap();
+    let n = pos.len();
+    let state = jkr_contact::bench::BenchState {
+        material: m,
+        positions_cm: pos,
+        velocities_cm_s: vel,
+        angular_velocities_rad_s: vec![glam::DVec3::ZERO; n],
+        contacts: vec![],
+        box_side_cm: None,
+    };
+    let path = std::env::temp_dir().join(format!("jkr-compare-{}.json", std::process::id()));
+    std::fs::write(&path, serde_json::to_vec(&state).unwrap()).unwrap();
+    let f = path.to_str().unwrap();
+    let out = cli(&[
+        "compare",
+        "--state",
+        f,
+        "--state",
+        f,
+        "--calls",
+        "20",
+        "--monomer-steps-per-call",
+        "3000",
+        "--json",
+    ]);
+    let few = cli(&["compare", "--state", f, "--calls", "3"]);
+    std::fs::remove_file(&path).ok();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let st = v["states"].as_array().unwrap();
+    assert_eq!(st.len(), 2);
+    for e in st {
+        assert_eq!(e["calls"], 10);
+        assert_eq!(e["monomers"], 300);
+        assert_eq!(e["steps_per_call"], 10); // 3000 / 300
+        assert_eq!(e["file"], f);
+    }
+    assert_eq!(st[0]["median_ratio_to_first"], 1.0);
+    assert!(!few.status.success());
+    assert!(String::from_utf8_lossy(&few.stderr).contains("calls = 3"));
 }
