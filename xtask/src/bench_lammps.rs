@@ -19,7 +19,14 @@
 //! stay on totals.
 //!
 //! Options after `--`: `--data FILE`, `--steps N` (default 1000, `--quick` 300),
-//! `--reps N` (default 3, `--quick` 2), `--no-2t` (skip the two-thread / two-rank runs).
+//! `--reps N` (default 3, `--quick` 2), `--no-2t` (skip the two-thread / two-rank runs),
+//! `--scaling N1,N2,...` (the cost per monomer-step against the monomer count instead: one
+//! aggregate per size from the same generator, ours timed in one process with
+//! `jkr-contact compare` (all sizes interleaved, so the host's load drifts over all of them
+//! alike), LAMMPS on 1 rank alternating over the sizes, `--reps` times; the issue's list is
+//! 2000,4000,8000,16000,32000,64000,137000, whose largest file takes the generator ~20 min
+//! without scipy; generated files are kept in `$TMPDIR/lmpbench/`; `--data`, `--steps` and
+//! `--no-2t` do not apply).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -42,7 +49,11 @@ struct Opts {
     steps: u64,
     reps: usize,
     two: bool,
+    scaling: Option<Vec<usize>>,
 }
+
+/// Monomer counts allowed in `--scaling`.
+const SCALING_RANGE: std::ops::RangeInclusive<usize> = 100..=2_000_000;
 
 fn parse_opts(quick: bool, extra: &[String]) -> Result<Opts, String> {
     let mut o = Opts {
@@ -50,6 +61,7 @@ fn parse_opts(quick: bool, extra: &[String]) -> Result<Opts, String> {
         steps: if quick { 300 } else { 1000 },
         reps: if quick { 2 } else { 3 },
         two: true,
+        scaling: None,
     };
     let mut it = extra.iter();
     while let Some(a) = it.next() {
@@ -71,9 +83,26 @@ fn parse_opts(quick: bool, extra: &[String]) -> Result<Opts, String> {
                     .map_err(|_| "--reps: allowed a count >= 1".to_string())?
             }
             "--no-2t" => o.two = false,
+            "--scaling" => {
+                let list = val("--scaling")?;
+                let sizes = list
+                    .split(',')
+                    .map(|x| x.trim().parse::<usize>().ok().filter(|n| SCALING_RANGE.contains(n)))
+                    .collect::<Option<Vec<_>>>()
+                    .filter(|v| v.len() >= 2)
+                    .ok_or_else(|| {
+                        format!(
+                            "--scaling {list}: allowed a comma-separated list of two or more \
+                             monomer counts in {}..={}",
+                            SCALING_RANGE.start(),
+                            SCALING_RANGE.end()
+                        )
+                    })?;
+                o.scaling = Some(sizes);
+            }
             other => {
                 return Err(format!(
-                    "--vs-lammps: unknown option {other} (allowed: --data FILE, --steps N, --reps N, --no-2t)"
+                    "--vs-lammps: unknown option {other} (allowed: --data FILE, --steps N, --reps N, --no-2t, --scaling N1,N2,...)"
                 ))
             }
         }
@@ -237,52 +266,59 @@ fn run_ours(bin: &Path, state: &Path, steps: u64, threads: usize) -> Result<Ours
 }
 
 fn data_file(o: &Opts, bench_dir: &Path, work: &Path) -> Result<PathBuf, String> {
-    if let Some(d) = &o.data {
-        return Ok(d.clone());
+    match &o.data {
+        Some(d) => Ok(d.clone()),
+        None => generated_data_file(16000, bench_dir, work),
     }
-    let d = work.join("data.agg16k");
+}
+
+/// The benchmark generator's aggregate of `n` monomers (`make_aggregate.py -n N --migrate
+/// 0.5 --seed 1`), generated into `work` unless it is there already.
+fn generated_data_file(n: usize, bench_dir: &Path, work: &Path) -> Result<PathBuf, String> {
+    let name = if n == 16000 {
+        "data.agg16k".to_string()
+    } else {
+        format!("data.agg{n}")
+    };
+    let d = work.join(name);
     if d.is_file() {
         return Ok(d);
     }
     std::fs::create_dir_all(work).map_err(|e| format!("{}: {e}", work.display()))?;
     let script = bench_dir.join("make_aggregate.py");
     eprintln!(
-        "bench: generating {} ({} -n 16000 --migrate 0.5 --seed 1)",
+        "bench: generating {} ({} -n {n} --migrate 0.5 --seed 1)",
         d.display(),
         script.display()
     );
+    // Into a temporary name first: an interrupted generation leaves no file that looks done.
+    let part = d.with_extension("part");
     let st = Command::new("python3")
         .arg(&script)
-        .args(["-n", "16000", "--migrate", "0.5", "--seed", "1", "-o"])
-        .arg(&d)
+        .args([
+            "-n",
+            &n.to_string(),
+            "--migrate",
+            "0.5",
+            "--seed",
+            "1",
+            "-o",
+        ])
+        .arg(&part)
         .status()
         .map_err(|e| format!("python3: {e}"))?;
     if !st.success() {
         return Err(format!("{} failed", script.display()));
     }
+    std::fs::rename(&part, &d).map_err(|e| format!("{}: {e}", d.display()))?;
     Ok(d)
 }
 
-/// Runs the comparison; prints a table (or JSON) and returns the JSON summary.
-pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, String> {
-    let o = parse_opts(quick, extra)?;
-    let root = workspace_root();
-    let bench_dir = root.parent().unwrap_or(&root).join("shared/bench/lammps");
-    let tmp = std::env::var_os("TMPDIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("/tmp"));
-    let work = tmp.join("lmpbench");
-    let lmp = on_path("lmp");
-    let mpirun = on_path("mpirun");
-    if lmp.is_none() {
-        eprintln!("bench: {INSTALL_HINT}; timing our engine only");
-    }
-    let data = data_file(&o, &bench_dir, &work)?;
-    let data = std::path::absolute(&data).unwrap_or(data);
-
+/// Builds `jkr-contact` (release) and returns the binary's path.
+fn engine_binary(root: &Path) -> Result<PathBuf, String> {
     eprintln!("bench: building jkr-contact (release)");
     let st = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-        .current_dir(&root)
+        .current_dir(root)
         .args([
             "build",
             "--release",
@@ -299,19 +335,54 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target"));
-    let bin = target.join("release").join("jkr-contact");
+    Ok(target.join("release").join("jkr-contact"))
+}
 
-    // Same monomers, velocities and spins as the LAMMPS data file (aggregate-gen's import).
-    let tdir = tempfile::tempdir().map_err(|e| e.to_string())?;
+/// The engine state of a LAMMPS data file (aggregate-gen's import: the same monomers,
+/// velocities and spins, contacts where the spheres touch, RCM numbering), written to
+/// `out`; returns its monomer count.
+fn import_state(data: &Path, out: &Path) -> Result<usize, String> {
     let agg = aggregate_gen::read_lammps_data(
-        &data,
+        data,
         &jkr_contact::Material::ice(),
         &aggregate_gen::ImportOptions::default(),
     )
     .map_err(|e| format!("{}: {e}", data.display()))?;
-    let n = agg.monomers();
+    agg.write(out).map_err(|e| e.to_string())?;
+    Ok(agg.monomers())
+}
+
+/// Runs the comparison; prints a table (or JSON) and returns the JSON summary.
+pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, String> {
+    let o = parse_opts(quick, extra)?;
+    let root = workspace_root();
+    let bench_dir = root.parent().unwrap_or(&root).join("shared/bench/lammps");
+    let tmp = std::env::var_os("TMPDIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("/tmp"));
+    let work = tmp.join("lmpbench");
+    let lmp = on_path("lmp");
+    let mpirun = on_path("mpirun");
+    if lmp.is_none() {
+        eprintln!("bench: {INSTALL_HINT}; timing our engine only");
+    }
+    if let Some(sizes) = &o.scaling {
+        return run_scaling(
+            &o,
+            sizes,
+            json_out,
+            &root,
+            &bench_dir,
+            &work,
+            lmp.as_deref(),
+        );
+    }
+    let data = data_file(&o, &bench_dir, &work)?;
+    let data = std::path::absolute(&data).unwrap_or(data);
+    let bin = engine_binary(&root)?;
+    let tdir = tempfile::tempdir().map_err(|e| e.to_string())?;
     let state = tdir.path().join("state.json");
-    agg.write(&state).map_err(|e| e.to_string())?;
+    let n = import_state(&data, &state)?;
     let input = bench_dir.join("in.aggregate");
 
     let mut ours1 = Vec::new();
@@ -491,6 +562,147 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
     Ok(out)
 }
 
+/// `--scaling`: ns per monomer-step against the monomer count, ours (one process, all sizes
+/// interleaved) and LAMMPS (1 rank, alternating over the sizes), and the largest over the
+/// smallest cost of each (the issue's target: within 15 %).
+fn run_scaling(
+    o: &Opts,
+    sizes: &[usize],
+    json_out: bool,
+    root: &Path,
+    bench_dir: &Path,
+    work: &Path,
+    lmp: Option<&Path>,
+) -> Result<Value, String> {
+    let bin = engine_binary(root)?;
+    let tdir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let mut datas = Vec::new();
+    let mut states = Vec::new();
+    let mut monomers = Vec::new();
+    for &n in sizes {
+        let d = generated_data_file(n, bench_dir, work)?;
+        let st = tdir.path().join(format!("state{n}.json"));
+        monomers.push(import_state(&d, &st)?);
+        datas.push(std::path::absolute(&d).unwrap_or(d));
+        states.push(st);
+    }
+    // Ours: ~10 steps of the largest system per call; 20 calls per size and repetition.
+    let largest = monomers.iter().copied().max().unwrap_or(1);
+    let mut cmd = Command::new(&bin);
+    cmd.arg("compare");
+    for st in &states {
+        cmd.arg("--state").arg(st);
+    }
+    cmd.args(["--dt-s", &DT_S.to_string(), "--threads", "1"])
+        .args(["--calls", &(20 * o.reps * sizes.len()).to_string()])
+        .args(["--monomer-steps-per-call", &(10 * largest).to_string()])
+        .arg("--json");
+    eprintln!(
+        "bench: ours, {} sizes interleaved in one process",
+        sizes.len()
+    );
+    let out = cmd
+        .output()
+        .map_err(|e| format!("{}: {e}", bin.display()))?;
+    if !out.status.success() {
+        return Err(format!(
+            "jkr-contact compare failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    let v: Value = serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("jkr-contact compare: output is not JSON: {e}"))?;
+    let field = |k: usize, key: &str| v["states"][k][key].as_f64().unwrap_or(f64::NAN);
+    // LAMMPS: the same monomer-steps per run for every size.
+    let mut lmp_ns: Vec<Vec<f64>> = vec![Vec::new(); sizes.len()];
+    if let Some(lmp) = lmp {
+        let input = bench_dir.join("in.aggregate");
+        for rep in 0..o.reps {
+            for (k, d) in datas.iter().enumerate() {
+                let steps = (8_000_000 / monomers[k].max(1)).max(50) as u64;
+                let r = run_lammps(lmp, None, 1, &input, d, steps, tdir.path())?;
+                let ns = 1e9 * r.loop_s / (r.steps as f64 * r.atoms as f64);
+                eprintln!(
+                    "bench: rep {rep}: LAMMPS {} monomers {ns:.1} ns/monomer-step",
+                    r.atoms
+                );
+                lmp_ns[k].push(ns);
+            }
+        }
+    }
+    let rows: Vec<Value> = (0..sizes.len())
+        .map(|k| {
+            let (lmed, lmin, _) = median_spread(&lmp_ns[k]);
+            let num = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
+            json!({
+                "monomers": monomers[k],
+                "ours_median_ns_per_monomer_step": num(field(k, "median_ns_per_monomer_step")),
+                "ours_lower_quartile_ns_per_monomer_step": num(field(k, "lower_quartile_ns_per_monomer_step")),
+                "lammps_median_ns_per_monomer_step": num(lmed),
+                "lammps_min_ns_per_monomer_step": num(lmin),
+            })
+        })
+        .collect();
+    let spread = |key: &str| {
+        let x: Vec<f64> = rows.iter().filter_map(|r| r[key].as_f64()).collect();
+        if x.len() < 2 {
+            return Value::Null;
+        }
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
+        json!(hi / lo)
+    };
+    let out = json!({
+        "scaling": rows,
+        "ours_max_over_min_median": spread("ours_median_ns_per_monomer_step"),
+        "ours_max_over_min_lower_quartile": spread("ours_lower_quartile_ns_per_monomer_step"),
+        "lammps_max_over_min_median": spread("lammps_median_ns_per_monomer_step"),
+        "lammps_max_over_min_min": spread("lammps_min_ns_per_monomer_step"),
+        "target_max_over_min": 1.15,
+        "reps": o.reps,
+        "dt_s": DT_S,
+        "compare": v,
+        "lammps": lmp.map(|p| p.display().to_string()),
+    });
+    if json_out {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+        );
+    } else {
+        println!("ns per monomer-step, 1 thread / 1 rank (ours: median and lower quartile of the interleaved calls; LAMMPS: median and min of {} runs):", o.reps);
+        for r in &rows {
+            let f = |key: &str| {
+                r[key]
+                    .as_f64()
+                    .map_or("-".to_string(), |x| format!("{x:.1}"))
+            };
+            println!(
+                "  {:>8} monomers: ours {} ({}), LAMMPS {} ({})",
+                r["monomers"],
+                f("ours_median_ns_per_monomer_step"),
+                f("ours_lower_quartile_ns_per_monomer_step"),
+                f("lammps_median_ns_per_monomer_step"),
+                f("lammps_min_ns_per_monomer_step")
+            );
+        }
+        let g = |key: &str| {
+            out[key]
+                .as_f64()
+                .map_or("-".to_string(), |x| format!("{x:.3}"))
+        };
+        println!(
+            "  largest / smallest cost: ours {} (lower quartiles {}), LAMMPS {} (mins {}); target <= 1.15",
+            g("ours_max_over_min_median"),
+            g("ours_max_over_min_lower_quartile"),
+            g("lammps_max_over_min_median"),
+            g("lammps_max_over_min_min")
+        );
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -519,5 +731,11 @@ mod tests {
         let o = parse_opts(true, &["--steps".into(), "50".into(), "--no-2t".into()]).unwrap();
         assert_eq!((o.steps, o.reps, o.two), (50, 2, false));
         assert!(parse_opts(false, &["--bogus".into()]).is_err());
+        let o = parse_opts(false, &["--scaling".into(), "2000, 16000,137000".into()]).unwrap();
+        assert_eq!(o.scaling, Some(vec![2000, 16000, 137000]));
+        for bad in ["2000", "2000,abc", "50,2000", "2000,,4000"] {
+            let e = parse_opts(false, &["--scaling".into(), bad.into()]).unwrap_err();
+            assert!(e.contains(bad) && e.contains("100..=2000000"), "{e}");
+        }
     }
 }

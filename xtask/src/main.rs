@@ -84,7 +84,8 @@ struct BenchArgs {
     #[arg(long)]
     quick: bool,
     /// Our engine and LAMMPS side by side on the same data file, alternating (issue 8;
-    /// xtask/src/bench_lammps.rs). Options after `--`: --data FILE --steps N --reps N --no-2t.
+    /// xtask/src/bench_lammps.rs). Options after `--`: --data FILE --steps N --reps N --no-2t,
+    /// or --scaling N1,N2,... (cost per monomer-step against size) with --reps N.
     #[arg(long)]
     vs_lammps: bool,
     /// Options of --vs-lammps (after `--`).
