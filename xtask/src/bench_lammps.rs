@@ -233,23 +233,32 @@ struct OursRun {
     bytes_per_monomer: f64,
 }
 
-fn run_ours(bin: &Path, state: &Path, steps: u64, threads: usize) -> Result<OursRun, String> {
-    let out = Command::new(bin)
-        .args(["bench", "--state"])
-        .arg(state)
-        .args(["--dt-s", &DT_S.to_string()])
-        .args(["--steps", &steps.to_string()])
-        .args(["--threads", &threads.to_string(), "--json"])
+/// Runs a `jkr-contact` command (`sub`: its subcommand, for the messages) and parses its JSON
+/// output.
+fn engine_json(cmd: &mut Command, sub: &str) -> Result<Value, String> {
+    let out = cmd
         .output()
-        .map_err(|e| format!("{}: {e}", bin.display()))?;
+        .map_err(|e| format!("{}: {e}", cmd.get_program().to_string_lossy()))?;
     if !out.status.success() {
         return Err(format!(
-            "jkr-contact bench failed: {}",
+            "jkr-contact {sub} failed: {}",
             String::from_utf8_lossy(&out.stderr).trim()
         ));
     }
-    let v: Value = serde_json::from_slice(&out.stdout)
-        .map_err(|e| format!("jkr-contact bench: output is not JSON: {e}"))?;
+    serde_json::from_slice(&out.stdout)
+        .map_err(|e| format!("jkr-contact {sub}: output is not JSON: {e}"))
+}
+
+fn run_ours(bin: &Path, state: &Path, steps: u64, threads: usize) -> Result<OursRun, String> {
+    let v = engine_json(
+        Command::new(bin)
+            .args(["bench", "--state"])
+            .arg(state)
+            .args(["--dt-s", &DT_S.to_string()])
+            .args(["--steps", &steps.to_string()])
+            .args(["--threads", &threads.to_string(), "--json"]),
+        "bench",
+    )?;
     let run = &v["runs"][0];
     let rate = run["monomer_steps_per_s"].as_f64().unwrap_or(f64::NAN);
     let n = v["monomers"].as_f64().unwrap_or(f64::NAN);
@@ -601,17 +610,7 @@ fn run_scaling(
         "bench: ours, {} sizes interleaved in one process",
         sizes.len()
     );
-    let out = cmd
-        .output()
-        .map_err(|e| format!("{}: {e}", bin.display()))?;
-    if !out.status.success() {
-        return Err(format!(
-            "jkr-contact compare failed: {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
-    }
-    let v: Value = serde_json::from_slice(&out.stdout)
-        .map_err(|e| format!("jkr-contact compare: output is not JSON: {e}"))?;
+    let v = engine_json(&mut cmd, "compare")?;
     let field = |k: usize, key: &str| v["states"][k][key].as_f64().unwrap_or(f64::NAN);
     // LAMMPS: the same monomer-steps per run for every size.
     let mut lmp_ns: Vec<Vec<f64>> = vec![Vec::new(); sizes.len()];
