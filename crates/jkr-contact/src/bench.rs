@@ -322,28 +322,32 @@ pub fn run_bench_state(
 }
 
 /// Options of [`compare_states`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CompareOptions {
-    /// Rayon threads of the engines.
-    pub threads: usize,
-    /// Calls in all, each on one state: rounds in which every state runs once, in a random
-    /// order (rounded up to whole rounds).
+    /// Rayon thread counts: every state runs at each of them, in a pool of its own.
+    pub threads: Vec<usize>,
+    /// Calls in all, each on one state at one thread count: rounds in which every such
+    /// entry runs once, in a random order (rounded up to whole rounds).
     pub calls: usize,
     /// Monomer-steps per call: a state of n monomers runs round(this / n) steps per call, at
     /// least one, so that every call takes about the same time whatever the size.
     pub monomer_steps_per_call: u64,
-    /// Seed of the order of the states in each round.
+    /// Seed of the order of the entries in each round.
     pub seed: u64,
 }
 
-/// One state of a [`CompareReport`].
+/// One state at one thread count in a [`CompareReport`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CompareEntry {
+    /// Index of the state in the list given.
+    pub state: usize,
+    /// Rayon threads of this entry's engine.
+    pub threads: usize,
     /// Monomers.
     pub monomers: usize,
     /// Steps per call.
     pub steps_per_call: u64,
-    /// Calls that ran this state.
+    /// Calls that ran this entry.
     pub calls: usize,
     /// Calls whose time entered the statistics: all but the first four (warm-up) and, when
     /// at least three calls remain without one, those with a pair-list rebuild.
@@ -354,8 +358,11 @@ pub struct CompareEntry {
     pub median_ns_per_monomer_step: f64,
     /// Lower quartile of the same (ns): the least disturbed calls on a busy machine.
     pub lower_quartile_ns_per_monomer_step: f64,
-    /// `median_ns_per_monomer_step` divided by that of the first state.
+    /// `median_ns_per_monomer_step` divided by that of the first entry.
     pub median_ratio_to_first: f64,
+    /// The same state's one-thread median divided by this entry's median (the speed-up
+    /// over one thread), when one thread is among the thread counts.
+    pub speedup_over_one_thread: Option<f64>,
 }
 
 /// The result of [`compare_states`].
@@ -363,22 +370,27 @@ pub struct CompareEntry {
 pub struct CompareReport {
     /// The options it ran with.
     pub options: CompareOptions,
-    /// One entry per state, in the order given.
+    /// One entry per state and thread count: the states in the order given, and for each
+    /// the thread counts in the order given.
     pub states: Vec<CompareEntry>,
 }
 
-/// Warm-up calls per state left out of [`compare_states`]' statistics.
+/// Warm-up calls per entry left out of [`compare_states`]' statistics.
 const COMPARE_WARMUP_CALLS: usize = 4;
 
-/// Times several engine states in one process, alternating: the calls come in rounds in
-/// which every state runs once, in a random (seeded) order, each for about
-/// `monomer_steps_per_call` monomer-steps, and each state's calls are summarised by their median and lower quartile of the time per
-/// monomer-step. On a shared machine whose speed drifts with the neighbours' load, separate
-/// processes run at different moments and compare the load as much as the states; calls
-/// interleaved at random see the same load on average (docs/performance.md, issue 8: repeated
-/// comparisons of the same pair of states agree within a few per cent where separate runs
-/// scatter by 10-25 %). The random choice matters: alternating by call parity aliased with
-/// something periodic on the development host. `dt_s` replaces the engine's default time
+/// Times several engine states in one process, alternating: every state at every thread
+/// count of `options.threads` is an entry (its own engine, in a rayon pool of that many
+/// threads); the calls come in rounds in which every entry runs once, in a random (seeded)
+/// order, each for about `monomer_steps_per_call` monomer-steps, and each entry's calls are
+/// summarised by their median and lower quartile of the time per monomer-step. On a shared
+/// machine whose speed drifts with the neighbours' load, separate processes run at different
+/// moments and compare the load as much as the states; calls interleaved at random see the
+/// same load on average (docs/performance.md, issue 8: repeated comparisons of the same pair
+/// of states agree within a few per cent where separate runs scatter by 10-25 %). The random
+/// choice matters: alternating by call parity aliased with something periodic on the
+/// development host. Each call's timer starts once every thread of its pool is awake (a pool
+/// that sat idle during the other entries' calls would otherwise pay a wake-up of tens of
+/// microseconds inside its first parallel pass). `dt_s` replaces the engine's default time
 /// step when given.
 pub fn compare_states(
     states: &[BenchState],
@@ -392,12 +404,38 @@ pub fn compare_states(
             allowed: "at least one engine state",
         });
     }
-    let min_calls = states.len() * (COMPARE_WARMUP_CALLS + 3);
+    if let Some(&t) = options.threads.iter().find(|&&t| t == 0) {
+        return Err(EngineError::Parameter {
+            name: "threads",
+            value: t as f64,
+            allowed: "thread counts >= 1",
+        });
+    }
+    if options.threads.is_empty() {
+        return Err(EngineError::Parameter {
+            name: "threads (number of thread counts)",
+            value: 0.0,
+            allowed: ">= 1",
+        });
+    }
+    let mut sorted = options.threads.clone();
+    sorted.sort_unstable();
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        return Err(EngineError::Parameter {
+            name: "threads (a thread count given twice)",
+            value: w[0] as f64,
+            allowed: "each thread count once",
+        });
+    }
+    let entries: Vec<(usize, usize)> = (0..states.len())
+        .flat_map(|s| (0..options.threads.len()).map(move |t| (s, t)))
+        .collect();
+    let min_calls = entries.len() * (COMPARE_WARMUP_CALLS + 3);
     if options.calls < min_calls {
         return Err(EngineError::Parameter {
             name: "calls",
             value: options.calls as f64,
-            allowed: "at least 7 per state (4 warm-up calls, 3 timed)",
+            allowed: "at least 7 per state and thread count (4 warm-up calls, 3 timed)",
         });
     }
     if options.monomer_steps_per_call == 0 {
@@ -407,70 +445,87 @@ pub fn compare_states(
             allowed: ">= 1",
         });
     }
-    let pool = pool_of(options.threads)?;
-    pool.install(|| {
-        let mut engines = Vec::with_capacity(states.len());
-        for st in states {
-            engines.push(engine_of(st, state_config(st, dt_s)?)?);
-        }
-        let steps: Vec<u64> = engines
-            .iter()
-            .map(|e| {
-                ((options.monomer_steps_per_call as f64 / e.len().max(1) as f64).round() as u64)
-                    .max(1)
-            })
-            .collect();
-        // Per state: (ns per monomer-step, had a rebuild) of every call after the warm-up.
-        let mut times: Vec<Vec<(f64, bool)>> = vec![Vec::new(); engines.len()];
-        let mut calls = vec![0usize; engines.len()];
-        let mut rng = Pcg64::seed_from_u64(options.seed);
-        let mut round: Vec<usize> = (0..engines.len()).collect();
-        let rounds = options.calls.div_ceil(engines.len());
-        for k in (0..rounds).flat_map(|_| {
-            round.shuffle(&mut rng);
-            round.clone()
-        }) {
-            let e = &mut engines[k];
+    let pools = options
+        .threads
+        .iter()
+        .map(|&t| pool_of(t))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut engines = Vec::with_capacity(entries.len());
+    for &(s, t) in &entries {
+        let st = &states[s];
+        engines.push(pools[t].install(|| engine_of(st, state_config(st, dt_s)?))?);
+    }
+    let steps: Vec<u64> = engines
+        .iter()
+        .map(|e| {
+            ((options.monomer_steps_per_call as f64 / e.len().max(1) as f64).round() as u64).max(1)
+        })
+        .collect();
+    // Per entry: (ns per monomer-step, had a rebuild) of every call after the warm-up.
+    let mut times: Vec<Vec<(f64, bool)>> = vec![Vec::new(); entries.len()];
+    let mut calls = vec![0usize; entries.len()];
+    let mut rng = Pcg64::seed_from_u64(options.seed);
+    let mut round: Vec<usize> = (0..entries.len()).collect();
+    let rounds = options.calls.div_ceil(entries.len());
+    for k in (0..rounds).flat_map(|_| {
+        round.shuffle(&mut rng);
+        round.clone()
+    }) {
+        let (e, n) = (&mut engines[k], steps[k]);
+        let (elapsed, rebuilt) = pools[entries[k].1].install(|| {
+            rayon::broadcast(|_| ());
             let r0 = e.pair_list_rebuilds();
             let t0 = Instant::now();
-            e.run(steps[k]);
-            let ns = t0.elapsed().as_secs_f64() * 1e9 / (steps[k] as f64 * e.len().max(1) as f64);
-            calls[k] += 1;
-            if calls[k] > COMPARE_WARMUP_CALLS {
-                times[k].push((ns, e.pair_list_rebuilds() != r0));
-            }
+            e.run(n);
+            (t0.elapsed(), e.pair_list_rebuilds() != r0)
+        });
+        let ns = elapsed.as_secs_f64() * 1e9 / (n as f64 * e.len().max(1) as f64);
+        calls[k] += 1;
+        if calls[k] > COMPARE_WARMUP_CALLS {
+            times[k].push((ns, rebuilt));
         }
-        let mut out: Vec<CompareEntry> = Vec::with_capacity(engines.len());
-        for (k, t) in times.iter().enumerate() {
-            let calls_with_rebuild = t.iter().filter(|x| x.1).count();
-            let mut v: Vec<f64> = if t.len() - calls_with_rebuild >= 3 {
-                t.iter().filter(|x| !x.1).map(|x| x.0).collect()
-            } else {
-                t.iter().map(|x| x.0).collect()
-            };
-            let med = median(&mut v);
-            let q1 = v.get(v.len() / 4).copied().unwrap_or(f64::NAN);
-            out.push(CompareEntry {
-                monomers: engines[k].len(),
-                steps_per_call: steps[k],
-                calls: calls[k],
-                timed_calls: v.len(),
-                calls_with_rebuild,
-                median_ns_per_monomer_step: med,
-                lower_quartile_ns_per_monomer_step: q1,
-                median_ratio_to_first: f64::NAN,
-            });
-        }
-        let first = out
-            .first()
-            .map_or(f64::NAN, |e| e.median_ns_per_monomer_step);
-        for e in &mut out {
-            e.median_ratio_to_first = e.median_ns_per_monomer_step / first;
-        }
-        Ok(CompareReport {
-            options: *options,
-            states: out,
+    }
+    let mut out: Vec<CompareEntry> = Vec::with_capacity(entries.len());
+    for (k, t) in times.iter().enumerate() {
+        let calls_with_rebuild = t.iter().filter(|x| x.1).count();
+        let mut v: Vec<f64> = if t.len() - calls_with_rebuild >= 3 {
+            t.iter().filter(|x| !x.1).map(|x| x.0).collect()
+        } else {
+            t.iter().map(|x| x.0).collect()
+        };
+        let med = median(&mut v);
+        let q1 = v.get(v.len() / 4).copied().unwrap_or(f64::NAN);
+        out.push(CompareEntry {
+            state: entries[k].0,
+            threads: options.threads[entries[k].1],
+            monomers: engines[k].len(),
+            steps_per_call: steps[k],
+            calls: calls[k],
+            timed_calls: v.len(),
+            calls_with_rebuild,
+            median_ns_per_monomer_step: med,
+            lower_quartile_ns_per_monomer_step: q1,
+            median_ratio_to_first: f64::NAN,
+            speedup_over_one_thread: None,
+        });
+    }
+    let first = out
+        .first()
+        .map_or(f64::NAN, |e| e.median_ns_per_monomer_step);
+    let one_thread: Vec<Option<f64>> = (0..states.len())
+        .map(|s| {
+            out.iter()
+                .find(|e| e.state == s && e.threads == 1)
+                .map(|e| e.median_ns_per_monomer_step)
         })
+        .collect();
+    for e in &mut out {
+        e.median_ratio_to_first = e.median_ns_per_monomer_step / first;
+        e.speedup_over_one_thread = one_thread[e.state].map(|t1| t1 / e.median_ns_per_monomer_step);
+    }
+    Ok(CompareReport {
+        options: options.clone(),
+        states: out,
     })
 }
 
@@ -494,7 +549,7 @@ mod tests {
 
     fn options(calls: usize) -> CompareOptions {
         CompareOptions {
-            threads: 1,
+            threads: vec![1],
             calls,
             monomer_steps_per_call: 1000,
             seed: 3,
@@ -519,6 +574,52 @@ mod tests {
             assert!(e.median_ns_per_monomer_step > 0.0);
         }
         assert_eq!(r.states[0].median_ratio_to_first, 1.0);
+        assert_eq!(r.states[0].speedup_over_one_thread, Some(1.0));
+    }
+
+    /// Two thread counts: one entry per state and thread count, state-major, each with its
+    /// share of the calls; the one-thread entry's speed-up over itself is exactly 1 and the
+    /// two-thread entry's is the ratio of the two medians (the definition).
+    #[test]
+    fn compare_runs_every_state_at_every_thread_count() {
+        let states = [small_state(1), small_state(2)];
+        let o = CompareOptions {
+            threads: vec![1, 2],
+            ..options(40)
+        };
+        let r = compare_states(&states, None, &o).unwrap();
+        let keys: Vec<(usize, usize)> = r.states.iter().map(|e| (e.state, e.threads)).collect();
+        assert_eq!(keys, [(0, 1), (0, 2), (1, 1), (1, 2)]);
+        for pair in r.states.chunks(2) {
+            assert_eq!(pair[0].calls, 10);
+            assert_eq!(pair[1].calls, 10);
+            assert_eq!(pair[0].speedup_over_one_thread, Some(1.0));
+            let s = pair[1].speedup_over_one_thread.unwrap();
+            let want = pair[0].median_ns_per_monomer_step / pair[1].median_ns_per_monomer_step;
+            assert_eq!(s, want);
+        }
+        // Without one thread among the counts there is no speed-up to report.
+        let o = CompareOptions {
+            threads: vec![2],
+            ..options(14)
+        };
+        let r = compare_states(&states, None, &o).unwrap();
+        assert!(r.states.iter().all(|e| e.speedup_over_one_thread.is_none()));
+    }
+
+    /// Thread lists that cannot be run are refused naming the option: a zero, a repeated
+    /// count, an empty list.
+    #[test]
+    fn compare_rejects_bad_thread_lists() {
+        let states = [small_state(1)];
+        for bad in [vec![0], vec![1, 1], vec![]] {
+            let o = CompareOptions {
+                threads: bad.clone(),
+                ..options(40)
+            };
+            let e = compare_states(&states, None, &o).unwrap_err().to_string();
+            assert!(e.contains("threads"), "{bad:?}: {e}");
+        }
     }
 
     /// Bad options name the value: 13 calls for two states (14 needed), no state at all.

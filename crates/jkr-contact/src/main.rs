@@ -89,11 +89,12 @@ enum Command {
         /// Time step (s) [default: the engine default, 0.05 t_c].
         #[arg(long)]
         dt_s: Option<f64>,
-        /// Rayon threads.
-        #[arg(long, default_value_t = 1)]
-        threads: usize,
-        /// Calls in all, in rounds that run every state once in a random order (at least 7
-        /// per state: the first 4 are warm-up).
+        /// Rayon thread counts, comma-separated (e.g. 1,2): every state runs at each, in a
+        /// pool of its own, and the report gives each state's speed-up over one thread.
+        #[arg(long, value_delimiter = ',', default_value = "1")]
+        threads: Vec<usize>,
+        /// Calls in all, in rounds that run every state at every thread count once in a
+        /// random order (at least 7 per state and thread count: the first 4 are warm-up).
         #[arg(long, default_value_t = 400)]
         calls: usize,
         /// Monomer-steps per call (a state of n monomers runs round(this / n) steps).
@@ -215,15 +216,12 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
             seed,
             json,
         } => {
-            if threads == 0 {
-                return Err("--threads: allowed a count >= 1".into());
-            }
             let st = states
                 .iter()
                 .map(|p| read_state(p))
                 .collect::<Result<Vec<_>, _>>()?;
             let o = jkr_contact::bench::CompareOptions {
-                threads,
+                threads: threads.clone(),
                 calls,
                 monomer_steps_per_call,
                 seed,
@@ -231,24 +229,26 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
             let r = jkr_contact::bench::compare_states(&st, dt_s, &o)?;
             if json {
                 let mut v = serde_json::to_value(&r)?;
-                for (e, p) in v["states"]
+                for (e, r) in v["states"]
                     .as_array_mut()
                     .into_iter()
                     .flatten()
-                    .zip(&states)
+                    .zip(&r.states)
                 {
-                    e["file"] = serde_json::json!(p.display().to_string());
+                    e["file"] = serde_json::json!(states[r.state].display().to_string());
                 }
                 return Ok(serde_json::to_string_pretty(&v)?);
             }
             let mut out = format!(
-                "{} calls on {threads} thread(s), ~{monomer_steps_per_call} monomer-steps each, seed {seed}\n",
-                calls
+                "{calls} calls, ~{monomer_steps_per_call} monomer-steps each, seed {seed}\n"
             );
-            for (e, p) in r.states.iter().zip(&states) {
+            for e in &r.states {
+                let speedup = e.speedup_over_one_thread.map_or(String::new(), |s| {
+                    format!(", speed-up over 1 thread {s:.3}")
+                });
                 out.push_str(&format!(
-                    "{}: {} monomers, {} steps/call, {} timed calls ({} with a rebuild): median {:.1} ns/monomer-step, lower quartile {:.1}, median / first {:.3}\n",
-                    p.display(), e.monomers, e.steps_per_call, e.timed_calls, e.calls_with_rebuild,
+                    "{} on {} thread(s): {} monomers, {} steps/call, {} timed calls ({} with a rebuild): median {:.1} ns/monomer-step, lower quartile {:.1}, median / first {:.3}{speedup}\n",
+                    states[e.state].display(), e.threads, e.monomers, e.steps_per_call, e.timed_calls, e.calls_with_rebuild,
                     e.median_ns_per_monomer_step, e.lower_quartile_ns_per_monomer_step, e.median_ratio_to_first
                 ));
             }

@@ -155,6 +155,19 @@ fn compare_reports_each_state() {
         "--json",
     ]);
     let few = cli(&["compare", "--state", f, "--calls", "3"]);
+    let both = cli(&[
+        "compare",
+        "--state",
+        f,
+        "--threads",
+        "1,2",
+        "--calls",
+        "14",
+        "--monomer-steps-per-call",
+        "3000",
+        "--json",
+    ]);
+    let twice = cli(&["compare", "--state", f, "--threads", "2,2"]);
     std::fs::remove_file(&path).ok();
     assert!(
         out.status.success(),
@@ -173,4 +186,26 @@ fn compare_reports_each_state() {
     assert_eq!(st[0]["median_ratio_to_first"], 1.0);
     assert!(!few.status.success());
     assert!(String::from_utf8_lossy(&few.stderr).contains("calls = 3"));
+    // One state at 1 and 2 threads: two entries of the same file, 7 calls each, the
+    // one-thread entry's speed-up over itself exactly 1.
+    assert!(
+        both.status.success(),
+        "{}",
+        String::from_utf8_lossy(&both.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&both.stdout).unwrap();
+    let st = v["states"].as_array().unwrap();
+    assert_eq!(st.len(), 2);
+    assert_eq!(
+        (st[0]["threads"].as_u64(), st[1]["threads"].as_u64()),
+        (Some(1), Some(2))
+    );
+    assert!(st
+        .iter()
+        .all(|e| e["file"] == f && e["calls"] == 7 && e["state"] == 0));
+    assert_eq!(st[0]["speedup_over_one_thread"], 1.0);
+    assert!(st[1]["speedup_over_one_thread"].as_f64().unwrap() > 0.0);
+    assert!(!twice.status.success());
+    let e = String::from_utf8_lossy(&twice.stderr);
+    assert!(e.contains("threads") && e.contains("= 2"), "{e}");
 }
