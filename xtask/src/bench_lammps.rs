@@ -16,7 +16,9 @@
 //! whose cores stall for milliseconds now and then, a two-thread run waits for the stalled
 //! core, so its total rate measures the host's stalls as much as our code; the median chunk
 //! is the undisturbed speed. LAMMPS reports only its loop total, so the ratios against it
-//! stay on totals.
+//! stay on totals. After the repetitions, ours also runs 1 and 2 threads interleaved at random
+//! call by call in one process (`jkr-contact compare --threads 1,2`,
+//! `speedup_2t_in_process`): the steadiest figure of the two-thread speed-up on a shared host.
 //!
 //! Options after `--`: `--data FILE`, `--steps N` (default 1000, `--quick` 300),
 //! `--reps N` (default 3, `--quick` 2), `--no-2t` (skip the two-thread / two-rank runs),
@@ -465,6 +467,11 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
             }
         }
     }
+    let in_process = if o.two {
+        Some(in_process_threads(&bin, &state, n, o.reps)?)
+    } else {
+        None
+    };
     let ms = |v: &[f64]| {
         let (m, lo, hi) = median_spread(v);
         json!({"median": m, "min": lo, "max": hi, "runs": v})
@@ -494,6 +501,10 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
         "ours_2t_chunk_median_msps": med(&ours2_chunk),
         "speedup_2t_chunk_median": med(&speed2_chunk),
         "lammps_bytes_per_monomer": if lmp_mem_mb.is_finite() { json!(lmp_mem_mb * 1048576.0 / n as f64) } else { Value::Null },
+        "ours_1t_in_process_msps": in_process.as_ref().map(|p| p.msps[0]),
+        "ours_2t_in_process_msps": in_process.as_ref().map(|p| p.msps[1]),
+        "speedup_2t_in_process": in_process.as_ref().map(|p| p.speedup),
+        "speedup_2t_in_process_lower_quartiles": in_process.as_ref().map(|p| p.speedup_q1),
         "detail": {
             "ours_1t_msps": ms(&ours1), "lammps_1r_msps": ms(&lmp1), "ratio_1t": ms(&ratio1),
             "ours_2t_msps": ms(&ours2), "speedup_2t": ms(&speed2),
@@ -504,6 +515,7 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
             "ours_2t_chunk_median_msps": ms(&ours2_chunk),
             "speedup_2t_chunk_median": ms(&speed2_chunk),
             "loadavg_before_rep": loads,
+            "in_process": in_process.as_ref().map(|p| p.report.clone()),
         },
         "monomers": n,
         "steps": o.steps,
@@ -554,6 +566,13 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
                 f(&ours2_chunk),
                 g(&speed2_chunk)
             );
+            if let Some(p) = &in_process {
+                println!(
+                    "  in one process, 1 and 2 threads alternating at random call by call: \
+                     ours 1t {:.3e}, 2t {:.3e}, speed-up {:.2} (lower quartiles {:.2})",
+                    p.msps[0], p.msps[1], p.speedup, p.speedup_q1
+                );
+            }
             if !lmp2.is_empty() {
                 println!("  LAMMPS, 2 ranks    {}", f(&lmp2));
                 println!("  ratio 2t/2r        {}", g(&ratio2));
@@ -569,6 +588,55 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
         }
     }
     Ok(out)
+}
+
+/// Our engine on one state at 1 and 2 threads in one process (`jkr-contact compare --threads
+/// 1,2`): the two thread counts alternate at random call by call, so the host's drifting load
+/// falls on both alike, where the separate runs' totals and even their chunk medians scatter
+/// by +-20 % on a shared VM (docs/performance.md, issue 8).
+struct InProcess {
+    /// Monomer-steps per second from the median call, 1 and 2 threads.
+    msps: [f64; 2],
+    /// Median one-thread call over median two-thread call.
+    speedup: f64,
+    /// The same from the lower quartiles (the least disturbed calls).
+    speedup_q1: f64,
+    /// The compare report.
+    report: Value,
+}
+
+fn in_process_threads(
+    bin: &Path,
+    state: &Path,
+    n: usize,
+    reps: usize,
+) -> Result<InProcess, String> {
+    // Calls of ~10 steps of the whole state, 100 per repetition (~3 s each on the 16k file).
+    let mut cmd = Command::new(bin);
+    cmd.arg("compare")
+        .arg("--state")
+        .arg(state)
+        .args(["--threads", "1,2", "--dt-s", &DT_S.to_string()])
+        .args(["--calls", &(100 * reps.max(1)).to_string()])
+        .args(["--monomer-steps-per-call", &(10 * n.max(1)).to_string()])
+        .arg("--json");
+    eprintln!("bench: ours at 1 and 2 threads interleaved in one process");
+    let v = engine_json(&mut cmd, "compare")?;
+    let get = |k: usize, key: &str| v["states"][k][key].as_f64().unwrap_or(f64::NAN);
+    let (m1, m2) = (
+        get(0, "median_ns_per_monomer_step"),
+        get(1, "median_ns_per_monomer_step"),
+    );
+    let (q1, q2) = (
+        get(0, "lower_quartile_ns_per_monomer_step"),
+        get(1, "lower_quartile_ns_per_monomer_step"),
+    );
+    Ok(InProcess {
+        msps: [1e9 / m1, 1e9 / m2],
+        speedup: m1 / m2,
+        speedup_q1: q1 / q2,
+        report: v,
+    })
 }
 
 /// `--scaling`: ns per monomer-step against the monomer count, ours (one process, all sizes
