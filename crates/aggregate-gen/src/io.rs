@@ -6,8 +6,9 @@ use std::path::Path;
 use crate::error::{AggregateError, Result};
 
 /// Writes `bytes` to `path` through a temporary file in the same directory, then renames it
-/// into place, so a crash or a full disk never leaves a half-written file behind.
-pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+/// into place, so a crash or a full disk never leaves a half-written file behind (mode 0644
+/// on Unix). Public for the crates that write aggregate-like state files next to this one's.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

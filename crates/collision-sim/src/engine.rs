@@ -2,7 +2,7 @@
 //! boundaries, no periodic images, `k_n` as given (0 in collisions costs nothing).
 
 use glam::DVec3;
-use jkr_contact::engine::{Boundary, ContactRecord, Engine, EngineConfig};
+use jkr_contact::engine::{Boundary, Engine, EngineConfig};
 use jkr_contact::EnergyLedger;
 
 use crate::error::{CollisionError, Result};
@@ -18,29 +18,18 @@ pub(crate) struct EngineDynamics {
 
 impl EngineDynamics {
     pub(crate) fn new(scene: &Scene, k_n: f64, dt_s: f64) -> Result<Self> {
-        let contacts = scene
-            .contacts
-            .iter()
-            .map(|c| ContactRecord {
-                i: c.i,
-                j: c.j,
-                shift: c.shift,
-                n_i: c.n_i,
-                n_j: c.n_j,
-                twist_rad: c.twist_rad,
-            })
-            .collect();
+        let state = scene.engine_state();
         let config = EngineConfig {
             dt_s,
             k_n,
             boundary: Boundary::Open,
         };
         let engine = Engine::new(
-            &scene.material,
-            scene.positions_cm.clone(),
-            scene.velocities_cm_s.clone(),
-            scene.angular_velocities_rad_s.clone(),
-            contacts,
+            &state.material,
+            state.positions_cm,
+            state.velocities_cm_s,
+            state.angular_velocities_rad_s,
+            state.contacts,
             config,
         )
         .map_err(|e| CollisionError::Engine(e.to_string()))?;

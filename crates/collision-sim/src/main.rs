@@ -133,6 +133,11 @@ struct RunArgs {
     /// Overwrite a folder that already holds a finished run.
     #[arg(long)]
     force: bool,
+    /// Write the initial two-pebble state to this file as a jkr-contact engine state (JSON,
+    /// what `jkr-contact bench --state` and `compare --state` read: e.g. to time a collision
+    /// beside the benchmark aggregate in one process) and exit without running the collision.
+    #[arg(long, value_name = "FILE")]
+    write_scene: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -177,6 +182,9 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
     };
     // Bad parameters fail before any file is read.
     params.validate()?;
+    if let Some(path) = &args.write_scene {
+        return write_scene(args, params, path);
+    }
     let out_dir = args.out.clone().unwrap_or_else(|| default_out(args));
     if let Some(summary) = finished_run(&out_dir) {
         if !args.force {
@@ -194,17 +202,7 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
             return Ok(());
         }
     }
-    let a = Aggregate::read(&args.pebble)?;
-    let mut files = vec![args.pebble.display().to_string()];
-    let b = match &args.pebble_b {
-        Some(p) => {
-            files.push(p.display().to_string());
-            Some(Aggregate::read(p)?)
-        }
-        None => None,
-    };
-    let run =
-        CollisionRun::new_pair(&a, b.as_ref().unwrap_or(&a), params)?.with_pebble_files(files);
+    let run = collision_run(args, params)?;
     let n = run.scene().positions_cm.len();
     log(&format!(
         "collision-sim: {} monomers, v0 = {} cm/s, dt = {:.3e} s, seed {}, {} rayon threads -> {}",
@@ -246,6 +244,46 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
         })?;
         println!("{text}");
     }
+    Ok(())
+}
+
+/// The collision of `--pebble` with `--pebble-b` (or a copy of `--pebble`).
+fn collision_run(args: &RunArgs, params: CollisionParams) -> Result<CollisionRun, CollisionError> {
+    let a = Aggregate::read(&args.pebble)?;
+    let mut files = vec![args.pebble.display().to_string()];
+    let b = match &args.pebble_b {
+        Some(p) => {
+            files.push(p.display().to_string());
+            Some(Aggregate::read(p)?)
+        }
+        None => None,
+    };
+    Ok(CollisionRun::new_pair(&a, b.as_ref().unwrap_or(&a), params)?.with_pebble_files(files))
+}
+
+/// `--write-scene`: the initial state as a jkr-contact engine state, written atomically (a
+/// temporary file beside `path`, renamed into place).
+fn write_scene(
+    args: &RunArgs,
+    params: CollisionParams,
+    path: &std::path::Path,
+) -> Result<(), CollisionError> {
+    let run = collision_run(args, params)?;
+    let state = run.scene().engine_state();
+    let bytes = serde_json::to_vec(&state).map_err(|e| CollisionError::Io {
+        path: path.to_path_buf(),
+        source: e.into(),
+    })?;
+    aggregate_gen::write_atomically(path, &bytes)?;
+    log(&format!(
+        "collision-sim: wrote the initial state of {} monomers ({} contacts, v0 = {} cm/s, \
+         seed {}) to {}",
+        state.positions_cm.len(),
+        state.contacts.len(),
+        args.v0_cm_s,
+        args.seed,
+        path.display()
+    ));
     Ok(())
 }
 

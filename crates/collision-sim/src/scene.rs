@@ -163,6 +163,30 @@ impl Scene {
             gap_cm: gap,
         })
     }
+
+    /// The scene as a jkr-contact engine state (open space): what the collision engine
+    /// starts from, and what `jkr-contact bench --state` and `compare --state` read.
+    pub fn engine_state(&self) -> jkr_contact::bench::BenchState {
+        jkr_contact::bench::BenchState {
+            material: self.material.clone(),
+            positions_cm: self.positions_cm.clone(),
+            velocities_cm_s: self.velocities_cm_s.clone(),
+            angular_velocities_rad_s: self.angular_velocities_rad_s.clone(),
+            contacts: self
+                .contacts
+                .iter()
+                .map(|c| jkr_contact::ContactRecord {
+                    i: c.i,
+                    j: c.j,
+                    shift: c.shift,
+                    n_i: c.n_i,
+                    n_j: c.n_j,
+                    twist_rad: c.twist_rad,
+                })
+                .collect(),
+            box_side_cm: None,
+        }
+    }
 }
 
 /// Bins points by their (y, z) cell of side `cell`.
