@@ -51,6 +51,14 @@ const PIPELINE_MONOMERS: usize = 2048;
 const PAIR_BLOCK: usize = 8;
 /// Fixed chunk of the deterministic sums.
 const SUM_CHUNK: usize = 2048;
+/// The pipelined pass keeps the pair loads in a ring ([`ring_layout`]) from this many
+/// candidate pairs on (5 MB of loads, more than twice the 2 MiB L2 of the development
+/// machine): at 64 000-137 000 monomers (100 000-213 000 pairs) the ring took 0.90-0.95 of
+/// the time per step, where it costs 72 instructions per monomer-step more (1087 -> 1159:
+/// the marking and saving of the contacts that may break, the wrapped blocks); at 16 000
+/// (25 000 pairs, 2 MB) a ring bought nothing measurable (docs/performance.md, issue 8,
+/// seventh round).
+const RING_MIN_PAIRS: usize = 1 << 16;
 /// Skin of the pair list in units of r0 (at least 4 delta_c, see `Engine::new`).
 const SKIN_OVER_R0: f64 = 0.1;
 
@@ -64,8 +72,9 @@ const D_BREAK: usize = 3;
 /// with its contact state if the two monomers are in contact.
 ///
 /// 72 bytes: the contact flag and the image shift share the word of i and j (an
-/// `Option<ContactState>` adds an 8-byte tag, and i32 shifts 12 bytes: 88 in all); the pair
-/// pass reads and writes every record once per step.
+/// `Option<ContactState>` adds an 8-byte tag, and i32 shifts 12 bytes: 88 in all), and the
+/// saved-load index fills the word before the state; the pair pass reads and writes every
+/// record once per step.
 #[derive(Debug, Clone, Copy)]
 struct Pair {
     i: u32,
@@ -76,11 +85,20 @@ struct Pair {
     /// side (`set_box_side`, whose per-monomer wrap is an i8 too) can carry more.
     shift: [i8; 3],
     in_contact: bool,
+    /// 1 + the index in `Engine::saved_loads` of this contact's last loads when the
+    /// pipelined pass found that it may break in the coming step (its break correction reads
+    /// them, and the pipelined pass keeps the pair loads only in a ring), `MARKED` between
+    /// the pass that marks it and the saving, 0 otherwise. Read only by the pipelined pass,
+    /// cleared by every pair pass.
+    saved: u32,
     /// The contact state; meaningless unless `in_contact`.
     state: ContactState,
 }
 
 const _: () = assert!(std::mem::size_of::<Pair>() == 72);
+
+/// `Pair::saved` of a contact the pass marked as possibly breaking in the next step.
+const MARKED: u32 = u32::MAX;
 
 impl Pair {
     fn new((i, j, shift): PairKey) -> Self {
@@ -90,6 +108,7 @@ impl Pair {
             j,
             shift: shift.map(|s| s as i8),
             in_contact: false,
+            saved: 0,
             state: ContactState::fresh(DVec3::X),
         }
     }
@@ -188,12 +207,23 @@ struct PairCtx<'a> {
     rate_cm_s: f64,
     dt_s: f64,
     damping_g_s: f64,
+    /// Last loads of the contacts that break in this step, indexed by `Pair::saved`, in
+    /// the pipelined pass (whose ring does not keep the last step's loads); empty in the
+    /// other passes, which keep every pair's loads from one step to the next.
+    saved: &'a [PairLoad],
+    /// Contacts farther apart than this (cm) after the pass may break in the next step: the
+    /// pass marks them (`MARKED`) for the pipelined pass to save their loads; infinite in
+    /// the other passes.
+    mark_d: f64,
 }
 
 /// The [`PairCtx`] of engine `$e` for a step of `$dt` seconds. A macro rather than a method:
 /// it borrows only the fields it names, so the pair arrays can be borrowed mutably beside it.
 macro_rules! pair_ctx {
     ($e:expr, $dt:expr) => {
+        pair_ctx!($e, $dt, &[], f64::INFINITY)
+    };
+    ($e:expr, $dt:expr, $saved:expr, $mark_d:expr) => {
         PairCtx {
             c: &$e.c,
             pos: &$e.pos,
@@ -204,17 +234,24 @@ macro_rules! pair_ctx {
             rate_cm_s: $e.image_rate_cm_s(),
             dt_s: $dt,
             damping_g_s: $e.damping_g_s,
+            saved: $saved,
+            mark_d: $mark_d,
         }
     };
 }
 
 /// The pair loads as the per-monomer sums read them: each monomer's CSR entries
-/// `(pair << 1) | is_j` (in pair order, fixed whatever the thread count), the loads, the
-/// damping forces and the pairs' contact flags.
+/// `(pair << 2) | far << 1 | is_j` (in pair order, fixed whatever the thread count), the
+/// loads (pair p at `load[p & mask]`: the whole array with `mask` = `usize::MAX`, or the
+/// pipelined pass's ring; a far pair at `far[p]`), the damping forces and the pairs' contact
+/// flags.
 struct PairLoads<'a> {
     csr_start: &'a [u32],
     csr: &'a [u32],
+    mask: usize,
     load: &'a [PairLoad],
+    /// Where the pairs with the far bit in their CSR entry keep their loads: `pair_load`.
+    far: &'a [PairLoad],
     damping: &'a [DVec3],
     pairs: &'a [Pair],
 }
@@ -225,7 +262,9 @@ macro_rules! pair_loads {
         PairLoads {
             csr_start: &$e.csr_start,
             csr: &$e.csr,
+            mask: usize::MAX,
             load: &$e.pair_load,
+            far: &$e.pair_load,
             damping: &$e.pair_damping,
             pairs: &$e.pairs,
         }
@@ -258,6 +297,31 @@ pub struct Engine {
     pair_keys: Vec<PairKey>,
     pair_load: Vec<PairLoad>,
     pair_load_spare: Vec<PairLoad>,
+    /// The pipelined pass's pair loads: pair p at `ring[p & ring_mask]`, a power of two of
+    /// entries that covers every pair from its write to the kick of its second monomer
+    /// (`ring_size`); empty when that would not be much smaller than the pair list, and the
+    /// pass then writes `pair_load`.
+    ring: Vec<PairLoad>,
+    /// Last loads of the contacts that break in the coming step (`Pair::saved`), written by
+    /// the pipelined pass's kicks (`saved_next`) and read by the next step's pass.
+    saved_loads: Vec<PairLoad>,
+    saved_next: Vec<PairLoad>,
+    /// Monomers of the current block whose drift exceeded `dx_bound2` (pipelined pass).
+    over_bound: Vec<u32>,
+    /// Pairs to flag with their saved-load index (pipelined pass).
+    to_flag: Vec<(u32, u32)>,
+    /// Bound on the squared drift |dx|^2 of any monomer in the coming pipelined pass.
+    dx_bound2: f64,
+    /// `dx_bound2` is this factor squared times the last step's largest |dx|^2: 2. Any value
+    /// gives the same results (a smaller one saves more contacts at the kicks, a larger one
+    /// marks more in the pass); a field so that tests can push either way.
+    drift_bound_factor: f64,
+    /// Pairs the ring does not cover (`ring_layout`): the pipelined pass copies their loads
+    /// to `pair_load`, and their CSR entries carry the far bit.
+    far_pairs: Vec<u32>,
+    /// The smallest pair list that gets a ring ([`RING_MIN_PAIRS`]; a field so that tests
+    /// can give small systems one).
+    ring_min_pairs: usize,
     /// Damping force on i of each pair (j gets its negative), aligned with `pair_load`.
     pair_damping: Vec<DVec3>,
     pair_damping_spare: Vec<DVec3>,
@@ -366,6 +430,15 @@ impl Engine {
             pair_keys: Vec::new(),
             pair_load: Vec::new(),
             pair_load_spare: Vec::new(),
+            ring: Vec::new(),
+            saved_loads: Vec::new(),
+            saved_next: Vec::new(),
+            over_bound: Vec::new(),
+            to_flag: Vec::new(),
+            dx_bound2: f64::INFINITY,
+            drift_bound_factor: 2.0,
+            far_pairs: Vec::new(),
+            ring_min_pairs: RING_MIN_PAIRS,
             pair_damping: Vec::new(),
             pair_damping_spare: Vec::new(),
             pair_dissipated: Vec::new(),
@@ -665,7 +738,9 @@ impl Engine {
         std::mem::swap(&mut self.pair_load, &mut self.pair_load_spare);
         std::mem::swap(&mut self.pair_damping, &mut self.pair_damping_spare);
         std::mem::swap(&mut self.pair_dissipated, &mut self.pair_dissipated_spare);
-        // CSR particle -> pairs, entries (pair << 1) | is_j, in pair order.
+        // CSR particle -> pairs, entries (pair << 2) | far << 1 | is_j, in pair order (far:
+        // below, set for the pairs the pipelined pass's ring does not cover).
+        assert!(self.pairs.len() < 1 << 30, "more than 2^30 candidate pairs");
         let n = self.pos.len();
         self.csr_start.clear();
         self.csr_start.resize(n + 1, 0);
@@ -682,9 +757,9 @@ impl Engine {
         // of k + 1), then shift the array back by one.
         for (k, p) in self.pairs.iter().enumerate() {
             let (i, j) = (p.i as usize, p.j as usize);
-            self.csr[self.csr_start[i] as usize] = (k as u32) << 1;
+            self.csr[self.csr_start[i] as usize] = (k as u32) << 2;
             self.csr_start[i] += 1;
-            self.csr[self.csr_start[j] as usize] = ((k as u32) << 1) | 1;
+            self.csr[self.csr_start[j] as usize] = ((k as u32) << 2) | 1;
             self.csr_start[j] += 1;
         }
         // csr_start[k] now holds the end of k's range = start of k + 1; shift back.
@@ -696,6 +771,25 @@ impl Engine {
             s.disp = DVec3::ZERO;
         }
         self.side_at_rebuild_cm = self.side_cm;
+        let (r, far) = if self.pairs.len() >= self.ring_min_pairs {
+            ring_layout(&self.pairs, n)
+        } else {
+            (0, Vec::new())
+        };
+        self.ring.resize(r, PairLoad::default());
+        self.ring.shrink_to_fit();
+        if !far.is_empty() {
+            let mut is_far = vec![false; self.pairs.len()];
+            for &p in &far {
+                is_far[p as usize] = true;
+            }
+            for e in &mut self.csr {
+                if is_far[(*e >> 2) as usize] {
+                    *e |= 2;
+                }
+            }
+        }
+        self.far_pairs = far;
         let chunks = self.pairs.len().max(n).div_ceil(SUM_CHUNK);
         self.chunk_sums.resize(chunks, 0.0);
         // The merge and search buffers are needed only here: release them (rebuilds are rare,
@@ -725,7 +819,7 @@ impl Engine {
         let sums = pair_loads!(self);
         let body = |k: usize, l: &mut Load| {
             // Always with the damping sum (initial loads, rare).
-            *l = sums.monomer_sum::<true>(k).0;
+            *l = sums.monomer_sum::<true, false>(k).0;
         };
         if self.pos.len() >= PAR_MIN_ITEMS {
             self.load
@@ -818,10 +912,19 @@ impl Engine {
                 || !(self.parallel_pairs() || self.parallel_particles()));
         let (mut p, mut side_old) = self.kick_params();
         let mut max_disp2 = self.first_half_pass(&p);
+        // Whether the last pipelined pass found the contacts that break in this step.
+        let mut predicted = false;
         for k in 0..n {
             // The pipelined pass runs the pair pass itself (open box: no boundary term).
             if pipeline {
                 self.pair_phase_prologue(&p, max_disp2);
+                // A pass with the ring needs the last loads of the contacts that break: found
+                // by the pass before, or else now (the pass before kept every pair's loads).
+                let ring = k + 1 < n && !self.ring.is_empty();
+                if ring && !predicted {
+                    self.save_breaking_loads();
+                }
+                predicted = ring;
             } else {
                 self.pair_phase(&p, side_old, max_disp2);
             }
@@ -982,45 +1085,157 @@ impl Engine {
     /// pair loads, and no later pair reads a monomer below b1: kicking [b0, b1) then is the
     /// same arithmetic in the same order as the two separate passes (bit-identical).
     ///
+    /// The pair loads are needed only until both monomers are kicked, so they go to a ring
+    /// that stays in cache (`ring`, sized at the rebuild) instead of the whole `pair_load`
+    /// array, which on large systems streams from memory twice per step (docs/performance.md,
+    /// issue 8, seventh round). The one thing a pass reads from the last step's loads is the
+    /// break correction of a contact that breaks (it applies the last loads as an impulse), so
+    /// the loads of every contact that may break in the coming step are saved
+    /// (`saved_next`, `Pair::saved`): a contact at distance d moves apart by at most
+    /// |dx_i| + |dx_j| over the coming drift, so with a bound B on |dx| (`dx_bound2`, twice the
+    /// largest drift of the step before) the pass marks the contacts beyond
+    /// 2 r0 + delta_c - 2 B, and the kicks save every contact of a monomer whose drift exceeds
+    /// B after all (both while the ring still holds their loads).
+    ///
     /// `next`: the next step's kick parameters, or `None` in the last step of `run`, which
     /// stores the sums for the next call's first half kick instead (the same arithmetic as
-    /// [`Self::second_half_pass`]). Returns the next step's largest squared displacement (0
-    /// without `next`).
+    /// [`Self::second_half_pass`]) and writes the whole `pair_load` array (what any next
+    /// pass reads). Returns the next step's largest squared displacement (0 without `next`).
     fn pipelined_pair_and_kick_pass(&mut self, p: &KickDrift, next: Option<&KickDrift>) -> f64 {
         debug_assert!(!p.damping && !next.is_some_and(|q| q.damping) && !self.periodic);
+        std::mem::swap(&mut self.saved_loads, &mut self.saved_next);
+        self.saved_next.clear();
         let n = self.pos.len();
         let dt = self.config.dt_s;
+        let ring = next.is_some() && !self.ring.is_empty();
+        let mask = if ring {
+            self.ring.len() - 1
+        } else {
+            usize::MAX
+        };
+        // Marking distance and the drift bound (squared), each with a relative 1e-9 for the
+        // rounding of positions and distances (~1e-16 relative).
+        let bound2 = self.dx_bound2 * (1.0 + 1e-9);
+        let mark_d = if ring {
+            (2.0 * self.c.r0_cm + self.c.delta_c_cm) * (1.0 - 1e-9) - 2.0 * bound2.sqrt()
+        } else {
+            f64::INFINITY
+        };
         let mut blk = PairBlock::new();
         let mut c0 = 0usize;
+        let mut far = 0usize;
         let mut m = 0.0f64;
+        let mut dx_max2 = 0.0f64;
         for b0 in (0..n).step_by(PIPELINE_MONOMERS) {
             let b1 = (b0 + PIPELINE_MONOMERS).min(n);
             let c1 = c0 + self.pairs[c0..].partition_point(|q| (q.i as usize) < b1);
-            let ctx = pair_ctx!(self, dt);
-            let chunk = (
-                (&mut self.pairs[c0..c1], &mut self.pair_load[c0..c1]),
-                (
-                    &mut self.pair_damping[c0..c1],
-                    &mut self.pair_dissipated[c0..c1],
-                ),
+            let ctx = pair_ctx!(self, dt, &self.saved_loads, mark_d);
+            let (pairs, damps, diss) = (
+                &mut self.pairs[c0..c1],
+                &mut self.pair_damping[c0..c1],
+                &mut self.pair_dissipated[c0..c1],
             );
-            update_pairs(&ctx, &mut blk, chunk);
-            let sums = pair_loads!(self);
+            if ring {
+                // [c0, c1) is at most one ring long (ring_layout): one wrap at most.
+                let s0 = c0 & mask;
+                let first = (c1 - c0).min(self.ring.len() - s0);
+                let (pa, pb) = pairs.split_at_mut(first);
+                let (da, db) = damps.split_at_mut(first);
+                let (xa, xb) = diss.split_at_mut(first);
+                let (wrapped, tail) = self.ring.split_at_mut(s0);
+                update_pairs(&ctx, &mut blk, ((pa, &mut tail[..first]), (da, xa)));
+                let rest = pb.len();
+                update_pairs(&ctx, &mut blk, ((pb, &mut wrapped[..rest]), (db, xb)));
+                // The pairs the ring does not cover are read from the whole array.
+                while let Some(&q) = self.far_pairs.get(far).filter(|&&q| (q as usize) < c1) {
+                    self.pair_load[q as usize] = self.ring[q as usize & mask];
+                    far += 1;
+                }
+                // The marked contacts' loads, before a later block reuses their entries.
+                for (k, q) in (c0..c1).zip(&mut self.pairs[c0..c1]) {
+                    if q.saved == MARKED {
+                        self.saved_next.push(self.ring[k & mask]);
+                        q.saved = self.saved_next.len() as u32;
+                    }
+                }
+            } else {
+                let chunk = ((pairs, &mut self.pair_load[c0..c1]), (damps, diss));
+                update_pairs(&ctx, &mut blk, chunk);
+            }
+            let mut sums = pair_loads!(self);
+            if ring {
+                (sums.load, sums.mask) = (&self.ring, mask);
+            }
+            self.over_bound.clear();
             for k in b0..b1 {
-                let (sum, imp, ang) = sums.monomer_sum::<false>(k);
+                let (sum, imp, ang) = if ring {
+                    sums.monomer_sum::<false, true>(k)
+                } else {
+                    sums.monomer_sum::<false, false>(k)
+                };
                 let (v, w, a) = (&mut self.vel[k], &mut self.omega[k], &mut self.aux[k]);
                 p.second_half(v, w, &sum, imp, ang, a);
                 if let Some(next) = next {
                     let s = &mut self.scratch[k];
                     next.first_half(&mut self.pos[k], v, w, &sum, s, a);
                     m = m.max(s.disp.length_squared());
+                    if ring {
+                        let dx2 = (dt * *v).length_squared();
+                        dx_max2 = dx_max2.max(dx2);
+                        if dx2 > bound2 {
+                            self.over_bound.push(k as u32);
+                        }
+                    }
                 } else {
                     self.load[k] = sum;
                 }
             }
+            // Monomers that drifted more than the bound: all their contacts (the ring still
+            // holds the loads of every pair of a monomer of this block).
+            for &k in &self.over_bound {
+                let k = k as usize;
+                for &e in &sums.csr[sums.csr_start[k] as usize..sums.csr_start[k + 1] as usize] {
+                    let q = &sums.pairs[(e >> 2) as usize];
+                    if q.in_contact && q.saved == 0 {
+                        self.saved_next.push(*sums.load_of(e));
+                        self.to_flag.push(((e >> 2), self.saved_next.len() as u32));
+                    }
+                }
+            }
+            for &(q, idx) in &self.to_flag {
+                self.pairs[q as usize].saved = idx;
+            }
+            self.to_flag.clear();
             c0 = c1;
         }
+        // The next step's bound: a multiple (2) of this step's largest drift.
+        self.dx_bound2 = self.drift_bound_factor.powi(2) * dx_max2;
         m
+    }
+
+    /// Before a pipelined pass with the ring whose pass before did not use it (the first of a
+    /// run, or the first after the ring appeared at a rebuild): finds the contacts that break
+    /// in the coming pass (the positions are those of its step) and saves their last loads
+    /// from `pair_load`, which every pass without the ring writes whole.
+    fn save_breaking_loads(&mut self) {
+        let two_r0 = 2.0 * self.c.r0_cm;
+        // The drift bound of the coming pass: a multiple (2) of the largest drift into this
+        // step.
+        let dt = self.config.dt_s;
+        let v_max2 = self
+            .vel
+            .iter()
+            .map(|v| v.length_squared())
+            .fold(0.0, f64::max);
+        self.dx_bound2 = self.drift_bound_factor.powi(2) * dt * dt * v_max2;
+        self.saved_next.clear();
+        for (q, l) in self.pairs.iter_mut().zip(&self.pair_load) {
+            q.saved = 0;
+            if q.in_contact && breaks_at(&self.c, two_r0, separation(&self.pos, self.side_cm, q)) {
+                self.saved_next.push(*l);
+                q.saved = self.saved_next.len() as u32;
+            }
+        }
     }
 
     /// Per-monomer sums of the pair loads in CSR order, fused with the second half kick; the
@@ -1036,9 +1251,9 @@ impl Engine {
             {
                 let k = k0 + k;
                 let (sum, imp, ang) = if p.damping {
-                    sums.monomer_sum::<true>(k)
+                    sums.monomer_sum::<true, false>(k)
                 } else {
-                    sums.monomer_sum::<false>(k)
+                    sums.monomer_sum::<false, false>(k)
                 };
                 *l = sum;
                 p.second_half(v, w, l, imp, ang, a);
@@ -1079,7 +1294,7 @@ impl Engine {
                 .enumerate()
             {
                 let k = k0 + k;
-                let (sum, imp, ang) = sums.monomer_sum::<false>(k);
+                let (sum, imp, ang) = sums.monomer_sum::<false, false>(k);
                 p.second_half(v, w, &sum, imp, ang, a);
                 next.first_half(x, v, w, &sum, s, a);
                 m = m.max(s.disp.length_squared());
@@ -1225,6 +1440,12 @@ impl Engine {
             + b(&self.pair_keys)
             + b(&self.pair_load)
             + b(&self.pair_load_spare)
+            + b(&self.ring)
+            + b(&self.saved_loads)
+            + b(&self.saved_next)
+            + b(&self.over_bound)
+            + b(&self.to_flag)
+            + b(&self.far_pairs)
             + b(&self.pair_damping)
             + b(&self.pair_damping_spare)
             + b(&self.pair_dissipated)
@@ -1777,18 +1998,34 @@ type SecondHalfChunk<'a> = (
 );
 
 impl PairLoads<'_> {
+    /// The loads of the pair of CSR entry `e`.
+    #[inline(always)]
+    fn load_of(&self, e: u32) -> &PairLoad {
+        let pair = (e >> 2) as usize;
+        if e & 2 == 0 {
+            &self.load[pair & self.mask]
+        } else {
+            &self.far[pair]
+        }
+    }
+
     /// Sum of monomer `k`'s pair loads over its CSR entries, in order, and the event
     /// impulses (linear, angular) of this step.
     #[inline(always)]
-    fn monomer_sum<const DAMPING: bool>(&self, k: usize) -> (Load, DVec3, DVec3) {
+    fn monomer_sum<const DAMPING: bool, const RING: bool>(&self, k: usize) -> (Load, DVec3, DVec3) {
         let entries = &self.csr[self.csr_start[k] as usize..self.csr_start[k + 1] as usize];
-        let (pl, pd, pairs) = (self.load, self.damping, self.pairs);
+        let (pd, pairs) = (self.damping, self.pairs);
         let mut acc = Load::default();
         let mut imp = DVec3::ZERO;
         let mut ang = DVec3::ZERO;
         for &e in entries {
-            let pair = (e >> 1) as usize;
-            let q = &pl[pair];
+            let pair = (e >> 2) as usize;
+            // Without the ring every load is in the whole array (`load` = `far`).
+            let q = if RING {
+                self.load_of(e)
+            } else {
+                &self.load[pair]
+            };
             // Without damping every damping force is zero: not read.
             let fd = if DAMPING { pd[pair] } else { DVec3::ZERO };
             let is_i = e & 1 == 0;
@@ -2063,6 +2300,7 @@ fn update_pair_block(
     for k in 0..n {
         live[k] = false;
         let q = &mut qs[k];
+        let saved = std::mem::take(&mut q.saved);
         if !q.in_contact {
             // Contact creation at delta >= 0 (physics.md §1.2).
             if d2[k] > two_r0 * two_r0 {
@@ -2077,6 +2315,13 @@ fn update_pair_block(
         }
         let ek = r[k] * inv_d[k];
         if two_r0 - d[k] < -c.delta_c_cm {
+            // The pipelined pass keeps the last loads of breaking contacts apart.
+            if let Some(last) = (saved as usize)
+                .checked_sub(1)
+                .and_then(|s| ctx.saved.get(s))
+            {
+                outs[k] = *last;
+            }
             break_contact(ctx, q, ek, d[k], &mut outs[k], &mut damps[k], &mut diss[k]);
             continue;
         }
@@ -2118,6 +2363,14 @@ fn update_pair_block(
         outs[k] = contact_loads(c, st, e[k], inv_d[k], f_n, &parts[k]);
         if ctx.damping_g_s > 0.0 {
             damps[k] = damping_force(ctx, qs[k].i as usize, qs[k].j as usize, qs[k].shift, e[k]);
+        }
+    }
+    if ctx.mark_d < f64::INFINITY {
+        // Contacts (made or kept) that may break in the next step.
+        for k in 0..n {
+            if qs[k].in_contact && d[k] > ctx.mark_d {
+                qs[k].saved = MARKED;
+            }
         }
     }
 }
@@ -2193,12 +2446,70 @@ fn break_contact(
 /// x_j + shift L - x_i (no shift arithmetic for the common unshifted pair).
 #[inline(always)]
 fn separation_of(ctx: &PairCtx, q: &Pair) -> DVec3 {
+    separation(ctx.pos, ctx.side_cm, q)
+}
+
+/// x_j + shift L - x_i of pair `q` with positions `pos` and box side `side_cm`.
+#[inline(always)]
+fn separation(pos: &[DVec3], side_cm: f64, q: &Pair) -> DVec3 {
     let (i, j) = (q.i as usize, q.j as usize);
     if q.shift == [0; 3] {
-        ctx.pos[j] - ctx.pos[i]
+        pos[j] - pos[i]
     } else {
-        ctx.pos[j] + shift_of(q.shift, ctx.side_cm) - ctx.pos[i]
+        pos[j] + shift_of(q.shift, side_cm) - pos[i]
     }
+}
+
+/// The break test of [`update_pair_block`] for a contact at separation `r` (the same
+/// arithmetic: the pipelined pass predicts the coming pass's breaks with it).
+#[inline(always)]
+fn breaks_at(c: &MaterialConstants, two_r0: f64, r: DVec3) -> bool {
+    two_r0 - r.length_squared().sqrt() < -c.delta_c_cm
+}
+
+/// The pipelined pass's load ring: its length R (a power of two; 0 for none) and the "far"
+/// pairs, which it does not cover, in pair order. Pair p is written with the pairs of the
+/// block of its monomer i and read by the kicks of that block and of the block of j
+/// (`PIPELINE_MONOMERS` monomers each); p + R is written with its own i's block, so the ring
+/// covers p if R >= span(p) = (first pair of the block after j's) - p. The monomer numbering
+/// keeps contact partners close (aggregate-gen numbers them in reverse Cuthill-McKee order),
+/// but a candidate pair of the pair list need not be a contact, and a few are far apart in
+/// index: R is the smallest power of two that covers all but 1/64 of the pairs (and at least
+/// one block's pairs), the others keep their loads in `pair_load` as well. No ring when R
+/// would be more than half the pair list.
+fn ring_layout(pairs: &[Pair], n: usize) -> (usize, Vec<u32>) {
+    let blocks = n.div_ceil(PIPELINE_MONOMERS);
+    // Block starts in pair index (pairs are sorted by i).
+    let mut start = vec![pairs.len(); blocks + 1];
+    for (k, q) in pairs.iter().enumerate().rev() {
+        start[q.i as usize / PIPELINE_MONOMERS] = k;
+    }
+    for b in (0..blocks).rev() {
+        start[b] = start[b].min(start[b + 1]);
+    }
+    let span = |k: usize, q: &Pair| start[q.j as usize / PIPELINE_MONOMERS + 1] - k;
+    // Spans by power of two: count[b] = pairs with span in (2^(b-1), 2^b].
+    let mut count = [0usize; 65];
+    for (k, q) in pairs.iter().enumerate() {
+        count[span(k, q).next_power_of_two().trailing_zeros() as usize] += 1;
+    }
+    let block_max = start.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+    let mut r = block_max.next_power_of_two();
+    let mut uncovered: usize = count[r.trailing_zeros() as usize + 1..].iter().sum();
+    while uncovered * 64 > pairs.len() {
+        r *= 2;
+        uncovered -= count[r.trailing_zeros() as usize];
+    }
+    if 2 * r > pairs.len() {
+        return (0, Vec::new());
+    }
+    let far = pairs
+        .iter()
+        .enumerate()
+        .filter(|&(k, q)| span(k, q) > r)
+        .map(|(k, _)| k as u32)
+        .collect();
+    (r, far)
 }
 
 /// A unit pointer rotated by the unit quaternion `q` (v + 2w (b x v) + 2 b x (b x v)) and
@@ -2349,6 +2660,38 @@ mod tests {
         };
         let a = run_matches_steps(&make, 300);
         assert!(a.6 > 1, "no rebuild during the run");
+    }
+
+    /// The pipelined pass's load ring: on 9000 monomers (five blocks) the ring covers all but
+    /// the far pairs (the random walk's branches join monomers far apart in index), contacts
+    /// break and form under 600 cm/s rms, and `run` (the ring, the far pairs' copies, the
+    /// breaking contacts' saved loads, the whole array in the last step of each call) stays
+    /// bit-identical to single steps and to two threads (the whole array throughout).
+    #[test]
+    fn pipelined_ring_matches_single_steps() {
+        let m = Material::ice();
+        let c = m.constants().unwrap();
+        // Drift bounds: the default, zero (the kicks save every contact), huge (the pass
+        // marks every contact).
+        for factor in [2.0, 0.0, 1e12] {
+            let make = || {
+                let (pos, vel) = crate::bench::random_aggregate(&m, 9000, 8, 0.01, 600.0).unwrap();
+                let n = pos.len();
+                let w = vec![DVec3::new(-0.5, 1.0, 2.0) * (300.0 / c.r0_cm); n];
+                let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
+                let mut e = Engine::new(&m, pos, vel, w, vec![], cfg).unwrap();
+                // The ring from the first rebuild on (the pair list is the same either way).
+                e.ring_min_pairs = 0;
+                e.drift_bound_factor = factor;
+                e.rebuild_pair_list();
+                e
+            };
+            let e = make();
+            assert!(!e.ring.is_empty() && e.ring.len() < e.pairs.len() / 2);
+            assert!(!e.far_pairs.is_empty());
+            let a = run_matches_steps(&make, 200);
+            assert!(a.4.dissipated_breaking_erg > 0.0, "no contact broke");
+        }
     }
 
     /// The same in a shrinking periodic box (wraps, image contacts, boundary work), for both
