@@ -54,8 +54,9 @@ const SUM_CHUNK: usize = 2048;
 /// The pipelined pass keeps the pair loads in a ring ([`ring_layout`]) from this many
 /// candidate pairs on (5 MB of loads, more than twice the 2 MiB L2 of the development
 /// machine): at 64 000-137 000 monomers (100 000-213 000 pairs) the ring took 0.90-0.95 of
-/// the time per step, where it costs 72 instructions per monomer-step more (1087 -> 1159:
-/// the marking and saving of the contacts that may break, the wrapped blocks); at 16 000
+/// the time per step in most in-process comparisons (medians 0.99-1.07 in three of seven),
+/// though it costs 72 instructions per monomer-step more (1087 -> 1159: the marking and
+/// saving of the contacts that may break, the wrapped blocks); at 16 000
 /// (25 000 pairs, 2 MB) a ring bought nothing measurable (docs/performance.md, issue 8,
 /// seventh round).
 const RING_MIN_PAIRS: usize = 1 << 16;
