@@ -298,13 +298,14 @@ pub struct Engine {
     pair_keys: Vec<PairKey>,
     pair_load: Vec<PairLoad>,
     pair_load_spare: Vec<PairLoad>,
-    /// The pipelined pass's pair loads: pair p at `ring[p & ring_mask]`, a power of two of
-    /// entries that covers every pair from its write to the kick of its second monomer
-    /// (`ring_size`); empty when that would not be much smaller than the pair list, and the
-    /// pass then writes `pair_load`.
+    /// The pipelined pass's pair loads: pair p at `ring[p & (ring.len() - 1)]`, a power of
+    /// two of entries that covers all but the far pairs from their write to the kick of their
+    /// second monomer (`ring_layout`); empty below `ring_min_pairs` pairs or when it would
+    /// not be much smaller than the pair list, and the pass then writes `pair_load`.
     ring: Vec<PairLoad>,
-    /// Last loads of the contacts that break in the coming step (`Pair::saved`), written by
-    /// the pipelined pass's kicks (`saved_next`) and read by the next step's pass.
+    /// Last loads of the contacts that may break in the coming step (`Pair::saved`), saved
+    /// by the pipelined pass (`saved_next`: the contacts it marks and those of monomers that
+    /// drift past the bound) and read by the next step's pass.
     saved_loads: Vec<PairLoad>,
     saved_next: Vec<PairLoad>,
     /// Monomers of the current block whose drift exceeded `dx_bound2` (pipelined pass).
