@@ -2316,7 +2316,7 @@ fn update_pair_block(
             continue;
         }
         let ek = r[k] * inv_d[k];
-        if two_r0 - d[k] < -c.delta_c_cm {
+        if breaks_at_distance(c, two_r0, d[k]) {
             // The pipelined pass keeps the last loads of breaking contacts apart.
             if let Some(last) = (saved as usize)
                 .checked_sub(1)
@@ -2462,11 +2462,18 @@ fn separation(pos: &[DVec3], side_cm: f64, q: &Pair) -> DVec3 {
     }
 }
 
-/// The break test of [`update_pair_block`] for a contact at separation `r` (the same
-/// arithmetic: the pipelined pass predicts the coming pass's breaks with it).
+/// The break test of a contact at centre distance `d_cm` (`two_r0` = 2 r0): delta < -delta_c
+/// (physics.md §1.2). One function for the pair pass and for [`Engine::save_breaking_loads`],
+/// which must find exactly the contacts the coming pass breaks.
+#[inline(always)]
+fn breaks_at_distance(c: &MaterialConstants, two_r0: f64, d_cm: f64) -> bool {
+    two_r0 - d_cm < -c.delta_c_cm
+}
+
+/// [`breaks_at_distance`] at separation `r`, its distance computed as the pair pass does.
 #[inline(always)]
 fn breaks_at(c: &MaterialConstants, two_r0: f64, r: DVec3) -> bool {
-    two_r0 - r.length_squared().sqrt() < -c.delta_c_cm
+    breaks_at_distance(c, two_r0, r.length_squared().sqrt())
 }
 
 /// The pipelined pass's load ring: its length R (a power of two; 0 for none) and the "far"
