@@ -28,7 +28,11 @@
 //! alike), LAMMPS on 1 rank alternating over the sizes, `--reps` times; the issue's list is
 //! 2000,4000,8000,16000,32000,64000,137000, whose largest file takes the generator ~20 min
 //! without scipy; generated files are kept in `$TMPDIR/lmpbench/`; `--data`, `--steps` and
-//! `--no-2t` do not apply).
+//! `--no-2t` do not apply), and with it `--instructions` (instructions per monomer-step
+//! instead of time, under `valgrind --tool=callgrind`: the cost that the host's memory system
+//! and load do not change, repeatable to a few parts in a thousand; each code runs twice per
+//! size, a few steps and ~2e6 monomer-steps more, and the difference counts, so loading and
+//! the first pair search drop out).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -52,6 +56,8 @@ struct Opts {
     reps: usize,
     two: bool,
     scaling: Option<Vec<usize>>,
+    /// With `scaling`: count instructions (callgrind) instead of timing.
+    instructions: bool,
 }
 
 /// Monomer counts allowed in `--scaling`.
@@ -64,6 +70,7 @@ fn parse_opts(quick: bool, extra: &[String]) -> Result<Opts, String> {
         reps: if quick { 2 } else { 3 },
         two: true,
         scaling: None,
+        instructions: false,
     };
     let mut it = extra.iter();
     while let Some(a) = it.next() {
@@ -85,6 +92,7 @@ fn parse_opts(quick: bool, extra: &[String]) -> Result<Opts, String> {
                     .map_err(|_| "--reps: allowed a count >= 1".to_string())?
             }
             "--no-2t" => o.two = false,
+            "--instructions" => o.instructions = true,
             "--scaling" => {
                 let list = val("--scaling")?;
                 let sizes = list
@@ -104,10 +112,13 @@ fn parse_opts(quick: bool, extra: &[String]) -> Result<Opts, String> {
             }
             other => {
                 return Err(format!(
-                    "--vs-lammps: unknown option {other} (allowed: --data FILE, --steps N, --reps N, --no-2t, --scaling N1,N2,...)"
+                    "--vs-lammps: unknown option {other} (allowed: --data FILE, --steps N, --reps N, --no-2t, --scaling N1,N2,..., --instructions)"
                 ))
             }
         }
+    }
+    if o.instructions && o.scaling.is_none() {
+        return Err("--instructions: allowed only with --scaling N1,N2,...".into());
     }
     if o.steps == 0 || o.reps == 0 {
         return Err("--steps and --reps: allowed counts >= 1".into());
@@ -376,6 +387,9 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
     let mpirun = on_path("mpirun");
     if lmp.is_none() {
         eprintln!("bench: {INSTALL_HINT}; timing our engine only");
+    }
+    if let (Some(sizes), true) = (&o.scaling, o.instructions) {
+        return run_scaling_instructions(sizes, json_out, &root, &bench_dir, &work, lmp.as_deref());
     }
     if let Some(sizes) = &o.scaling {
         return run_scaling(
@@ -770,6 +784,208 @@ fn run_scaling(
     Ok(out)
 }
 
+/// How to get valgrind when it is missing.
+pub const VALGRIND_HINT: &str = "valgrind not found (no `valgrind` on PATH): install Debian's \
+     package with `apt-get update && apt-get install -y valgrind`";
+
+/// Monomer-steps of the counted difference per size and code (~2.2e9 instructions of ours,
+/// ~10 s under callgrind on the development VM).
+const COUNTED_MONOMER_STEPS: usize = 2_000_000;
+
+/// Steps of the shorter run of each pair: ours warms up 10 steps and then runs in 10-step
+/// calls, so both runs hold whole calls.
+const BASE_STEPS: u64 = 10;
+
+/// The steps of the longer run's extra part for a system of `n` monomers: whole 10-step
+/// calls, about [`COUNTED_MONOMER_STEPS`] monomer-steps, at least one call.
+pub fn counted_steps(n: usize) -> u64 {
+    ((COUNTED_MONOMER_STEPS / n.max(1)) as u64 / 10 * 10).max(10)
+}
+
+/// The total instruction count ("summary:" or "totals:" line) of a callgrind output file.
+pub fn parse_callgrind_total(text: &str) -> Option<u64> {
+    text.lines()
+        .find_map(|l| {
+            l.strip_prefix("summary:")
+                .or_else(|| l.strip_prefix("totals:"))
+        })
+        .and_then(|x| x.split_whitespace().next())
+        .and_then(|x| x.parse().ok())
+}
+
+/// Runs `args` (program first) under callgrind with its output file in `dir`; returns the
+/// instructions counted and the program's stdout.
+fn callgrind(
+    valgrind: &Path,
+    args: &[String],
+    dir: &Path,
+    tag: &str,
+) -> Result<(u64, String), String> {
+    let out_file = dir.join(format!("callgrind.{tag}.out"));
+    let out = Command::new(valgrind)
+        .current_dir(dir)
+        .arg("--tool=callgrind")
+        .arg(format!("--callgrind-out-file={}", out_file.display()))
+        .args(args)
+        .output()
+        .map_err(|e| format!("valgrind: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "valgrind {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&out.stderr)
+                .lines()
+                .rev()
+                .take(3)
+                .collect::<Vec<_>>()
+                .join(" / ")
+        ));
+    }
+    let text =
+        std::fs::read_to_string(&out_file).map_err(|e| format!("{}: {e}", out_file.display()))?;
+    let total = parse_callgrind_total(&text)
+        .ok_or_else(|| format!("{}: no instruction total", out_file.display()))?;
+    Ok((total, String::from_utf8_lossy(&out.stdout).into_owned()))
+}
+
+/// `--scaling ... --instructions`: instructions per monomer-step against the monomer count,
+/// ours (1 thread) and LAMMPS (1 rank) when installed, each from the difference of two runs
+/// under callgrind; and the largest over the smallest of each.
+fn run_scaling_instructions(
+    sizes: &[usize],
+    json_out: bool,
+    root: &Path,
+    bench_dir: &Path,
+    work: &Path,
+    lmp: Option<&Path>,
+) -> Result<Value, String> {
+    let valgrind = on_path("valgrind").ok_or_else(|| VALGRIND_HINT.to_string())?;
+    let bin = engine_binary(root)?;
+    let tdir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let input = bench_dir.join("in.aggregate");
+    let mut rows = Vec::new();
+    for &n in sizes {
+        let d = generated_data_file(n, bench_dir, work)?;
+        let d = std::path::absolute(&d).unwrap_or(d);
+        let st = tdir.path().join(format!("state{n}.json"));
+        let m = import_state(&d, &st)?;
+        let extra = counted_steps(m);
+        let ours = |steps: u64| -> Result<(u64, u64), String> {
+            let args: Vec<String> = vec![
+                bin.display().to_string(),
+                "bench".into(),
+                "--state".into(),
+                st.display().to_string(),
+                "--dt-s".into(),
+                DT_S.to_string(),
+                "--steps".into(),
+                steps.to_string(),
+                "--threads".into(),
+                "1".into(),
+                "--json".into(),
+            ];
+            let (ir, out) = callgrind(&valgrind, &args, tdir.path(), &format!("ours{m}.{steps}"))?;
+            let v: Value =
+                serde_json::from_str(&out).map_err(|e| format!("jkr-contact bench: {e}"))?;
+            Ok((ir, v["runs"][0]["rebuilds"].as_u64().unwrap_or(0)))
+        };
+        eprintln!(
+            "bench: {m} monomers: ours under callgrind ({BASE_STEPS} and {} steps)",
+            BASE_STEPS + extra
+        );
+        let (ir0, rb0) = ours(BASE_STEPS)?;
+        let (ir1, rb1) = ours(BASE_STEPS + extra)?;
+        let ours_ipms = ir1.saturating_sub(ir0) as f64 / (extra as f64 * m as f64);
+        let mut lmp_ipms = Value::Null;
+        if let Some(lmp) = lmp {
+            let run = |steps: u64| -> Result<u64, String> {
+                let args: Vec<String> = vec![
+                    lmp.display().to_string(),
+                    "-in".into(),
+                    input.display().to_string(),
+                    "-var".into(),
+                    "data".into(),
+                    d.display().to_string(),
+                    "-var".into(),
+                    "nsteps".into(),
+                    steps.to_string(),
+                    "-var".into(),
+                    "thermoN".into(),
+                    steps.to_string(),
+                    "-log".into(),
+                    "none".into(),
+                ];
+                Ok(callgrind(&valgrind, &args, tdir.path(), &format!("lammps{m}.{steps}"))?.0)
+            };
+            eprintln!("bench: {m} monomers: LAMMPS under callgrind");
+            let (l0, l1) = (run(BASE_STEPS)?, run(BASE_STEPS + extra)?);
+            lmp_ipms = json!(l1.saturating_sub(l0) as f64 / (extra as f64 * m as f64));
+        }
+        eprintln!("bench: {m} monomers: ours {ours_ipms:.1} instructions per monomer-step");
+        rows.push(json!({
+            "monomers": m,
+            "counted_steps": extra,
+            "ours_instructions_per_monomer_step": ours_ipms,
+            "ours_rebuilds_in_counted_steps": rb1.saturating_sub(rb0),
+            "lammps_instructions_per_monomer_step": lmp_ipms,
+        }));
+    }
+    let spread = |key: &str| {
+        let x: Vec<f64> = rows.iter().filter_map(|r| r[key].as_f64()).collect();
+        if x.len() < 2 {
+            return Value::Null;
+        }
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
+        json!(hi / lo)
+    };
+    let out = json!({
+        "scaling_instructions": rows,
+        "ours_max_over_min": spread("ours_instructions_per_monomer_step"),
+        "lammps_max_over_min": spread("lammps_instructions_per_monomer_step"),
+        "target_max_over_min": 1.15,
+        "dt_s": DT_S,
+        "lammps": lmp.map(|p| p.display().to_string()),
+    });
+    if json_out {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+        );
+    } else {
+        println!(
+            "instructions per monomer-step, 1 thread / 1 rank (callgrind, difference of two runs):"
+        );
+        for r in &rows {
+            let f = |key: &str| {
+                r[key]
+                    .as_f64()
+                    .map_or("-".to_string(), |x| format!("{x:.1}"))
+            };
+            println!(
+                "  {:>8} monomers: ours {} ({} rebuilds in {} steps), LAMMPS {}",
+                r["monomers"],
+                f("ours_instructions_per_monomer_step"),
+                r["ours_rebuilds_in_counted_steps"],
+                r["counted_steps"],
+                f("lammps_instructions_per_monomer_step")
+            );
+        }
+        let g = |key: &str| {
+            out[key]
+                .as_f64()
+                .map_or("-".to_string(), |x| format!("{x:.3}"))
+        };
+        println!(
+            "  largest / smallest: ours {}, LAMMPS {}; target <= 1.15",
+            g("ours_max_over_min"),
+            g("lammps_max_over_min")
+        );
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -787,6 +1003,28 @@ mod tests {
     }
 
     #[test]
+    fn parses_callgrind_total() {
+        // The header and the two total lines of a callgrind output file (valgrind 3.19+).
+        let text = "version: 1\ncreator: callgrind-3.19.0\nevents: Ir\nsummary: 4338421317\n\
+                    fn=main\n0 5\ntotals: 4338421317\n";
+        assert_eq!(parse_callgrind_total(text), Some(4_338_421_317));
+        assert_eq!(parse_callgrind_total("totals: 12\n"), Some(12));
+        assert_eq!(parse_callgrind_total("events: Ir\n"), None);
+    }
+
+    #[test]
+    fn counted_steps_are_whole_calls_of_about_two_million_monomer_steps() {
+        // 2e6 / 2000 = 1000 steps; 2e6 / 137000 = 14.6, rounded down to whole 10-step calls.
+        assert_eq!(counted_steps(2000), 1000);
+        assert_eq!(counted_steps(137_000), 10);
+        // Never fewer than one call, and whole calls always.
+        for n in [1, 7, 3000, 64_000, 2_000_000] {
+            let s = counted_steps(n);
+            assert!(s >= 10 && s % 10 == 0, "{n}: {s}");
+        }
+    }
+
+    #[test]
     fn median_and_spread() {
         assert_eq!(median_spread(&[3.0, 1.0, 2.0]), (2.0, 1.0, 3.0));
         assert_eq!(median_spread(&[4.0, 1.0]), (2.5, 1.0, 4.0));
@@ -800,6 +1038,20 @@ mod tests {
         assert!(parse_opts(false, &["--bogus".into()]).is_err());
         let o = parse_opts(false, &["--scaling".into(), "2000, 16000,137000".into()]).unwrap();
         assert_eq!(o.scaling, Some(vec![2000, 16000, 137000]));
+        assert!(!o.instructions);
+        let o = parse_opts(
+            false,
+            &[
+                "--scaling".into(),
+                "2000,4000".into(),
+                "--instructions".into(),
+            ],
+        )
+        .unwrap();
+        assert!(o.instructions);
+        // Instructions are counted only against size.
+        let e = parse_opts(false, &["--instructions".into()]).unwrap_err();
+        assert!(e.contains("--scaling"), "{e}");
         for bad in ["2000", "2000,abc", "50,2000", "2000,,4000"] {
             let e = parse_opts(false, &["--scaling".into(), bad.into()]).unwrap_err();
             assert!(e.contains(bad) && e.contains("100..=2000000"), "{e}");

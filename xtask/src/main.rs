@@ -85,7 +85,8 @@ struct BenchArgs {
     quick: bool,
     /// Our engine and LAMMPS side by side on the same data file, alternating (issue 8;
     /// xtask/src/bench_lammps.rs). Options after `--`: --data FILE --steps N --reps N --no-2t,
-    /// or --scaling N1,N2,... (cost per monomer-step against size) with --reps N.
+    /// or --scaling N1,N2,... (cost per monomer-step against size) with --reps N, or with
+    /// --instructions (instructions per monomer-step under valgrind's callgrind instead).
     #[arg(long)]
     vs_lammps: bool,
     /// Options of --vs-lammps (after `--`).
