@@ -653,6 +653,25 @@ fn in_process_threads(
     })
 }
 
+/// A JSON number with `decimals` decimals, or "-" for anything else (a size LAMMPS did not
+/// run).
+fn num_or_dash(v: &Value, decimals: usize) -> String {
+    v.as_f64()
+        .map_or("-".to_string(), |x| format!("{x:.decimals$}"))
+}
+
+/// The largest over the smallest value of `key` among `rows` (null with fewer than two).
+fn max_over_min(rows: &[Value], key: &str) -> Value {
+    let x: Vec<f64> = rows.iter().filter_map(|r| r[key].as_f64()).collect();
+    if x.len() < 2 {
+        return Value::Null;
+    }
+    let (lo, hi) = x
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
+    json!(hi / lo)
+}
+
 /// `--scaling`: ns per monomer-step against the monomer count, ours (one process, all sizes
 /// interleaved) and LAMMPS (1 rank, alternating over the sizes), and the largest over the
 /// smallest cost of each (the target: within 15 %).
@@ -724,16 +743,7 @@ fn run_scaling(
             })
         })
         .collect();
-    let spread = |key: &str| {
-        let x: Vec<f64> = rows.iter().filter_map(|r| r[key].as_f64()).collect();
-        if x.len() < 2 {
-            return Value::Null;
-        }
-        let (lo, hi) = x
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
-        json!(hi / lo)
-    };
+    let spread = |key: &str| max_over_min(&rows, key);
     let out = json!({
         "scaling": rows,
         "ours_max_over_min_median": spread("ours_median_ns_per_monomer_step"),
@@ -754,11 +764,7 @@ fn run_scaling(
     } else {
         println!("ns per monomer-step, 1 thread / 1 rank (ours: median and lower quartile of the interleaved calls; LAMMPS: median and min of {} runs):", o.reps);
         for r in &rows {
-            let f = |key: &str| {
-                r[key]
-                    .as_f64()
-                    .map_or("-".to_string(), |x| format!("{x:.1}"))
-            };
+            let f = |key: &str| num_or_dash(&r[key], 1);
             println!(
                 "  {:>8} monomers: ours {} ({}), LAMMPS {} ({})",
                 r["monomers"],
@@ -768,11 +774,7 @@ fn run_scaling(
                 f("lammps_min_ns_per_monomer_step")
             );
         }
-        let g = |key: &str| {
-            out[key]
-                .as_f64()
-                .map_or("-".to_string(), |x| format!("{x:.3}"))
-        };
+        let g = |key: &str| num_or_dash(&out[key], 3);
         println!(
             "  largest / smallest cost: ours {} (lower quartiles {}), LAMMPS {} (mins {}); target <= 1.15",
             g("ours_max_over_min_median"),
@@ -930,16 +932,7 @@ fn run_scaling_instructions(
             "lammps_instructions_per_monomer_step": lmp_ipms,
         }));
     }
-    let spread = |key: &str| {
-        let x: Vec<f64> = rows.iter().filter_map(|r| r[key].as_f64()).collect();
-        if x.len() < 2 {
-            return Value::Null;
-        }
-        let (lo, hi) = x
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
-        json!(hi / lo)
-    };
+    let spread = |key: &str| max_over_min(&rows, key);
     let out = json!({
         "scaling_instructions": rows,
         "ours_max_over_min": spread("ours_instructions_per_monomer_step"),
@@ -958,11 +951,7 @@ fn run_scaling_instructions(
             "instructions per monomer-step, 1 thread / 1 rank (callgrind, difference of two runs):"
         );
         for r in &rows {
-            let f = |key: &str| {
-                r[key]
-                    .as_f64()
-                    .map_or("-".to_string(), |x| format!("{x:.1}"))
-            };
+            let f = |key: &str| num_or_dash(&r[key], 1);
             println!(
                 "  {:>8} monomers: ours {} ({} rebuilds in {} steps), LAMMPS {}",
                 r["monomers"],
@@ -972,11 +961,7 @@ fn run_scaling_instructions(
                 f("lammps_instructions_per_monomer_step")
             );
         }
-        let g = |key: &str| {
-            out[key]
-                .as_f64()
-                .map_or("-".to_string(), |x| format!("{x:.3}"))
-        };
+        let g = |key: &str| num_or_dash(&out[key], 3);
         println!(
             "  largest / smallest: ours {}, LAMMPS {}; target <= 1.15",
             g("ours_max_over_min"),
@@ -1022,6 +1007,19 @@ mod tests {
             let s = counted_steps(n);
             assert!(s >= 10 && s % 10 == 0, "{n}: {s}");
         }
+    }
+
+    #[test]
+    fn numbers_or_dashes() {
+        assert_eq!(num_or_dash(&json!(1.23456), 3), "1.235");
+        assert_eq!(num_or_dash(&Value::Null, 1), "-");
+    }
+
+    #[test]
+    fn max_over_min_of_rows() {
+        let rows = vec![json!({"a": 2.0}), json!({"a": 3.0}), json!({"b": 9.0})];
+        assert_eq!(max_over_min(&rows, "a"), json!(1.5));
+        assert_eq!(max_over_min(&rows, "b"), Value::Null);
     }
 
     #[test]
