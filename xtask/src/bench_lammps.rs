@@ -196,6 +196,47 @@ pub fn parse_lammps(out: &str) -> Option<LammpsRun> {
     Some(r)
 }
 
+/// LAMMPS' arguments for `steps` steps of in.aggregate (`input`) on `data`, no log file.
+fn lammps_args(input: &Path, data: &Path, steps: u64) -> Vec<String> {
+    let steps = steps.to_string();
+    [
+        "-in",
+        &input.display().to_string(),
+        "-var",
+        "data",
+        &data.display().to_string(),
+        "-var",
+        "nsteps",
+        &steps,
+        "-var",
+        "thermoN",
+        &steps,
+        "-log",
+        "none",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+/// `jkr-contact bench` arguments for `steps` timed steps of `state` at the comparison's time
+/// step on `threads` threads, JSON output.
+fn bench_args(state: &Path, steps: u64, threads: usize) -> Vec<String> {
+    [
+        "bench",
+        "--state",
+        &state.display().to_string(),
+        "--dt-s",
+        &DT_S.to_string(),
+        "--steps",
+        &steps.to_string(),
+        "--threads",
+        &threads.to_string(),
+        "--json",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
 fn run_lammps(
     lmp: &Path,
     mpirun: Option<&Path>,
@@ -215,14 +256,7 @@ fn run_lammps(
         }
         (_, None) => return Err("mpirun not found".into()),
     };
-    cmd.current_dir(wd)
-        .arg("-in")
-        .arg(input)
-        .args(["-var", "data"])
-        .arg(data)
-        .args(["-var", "nsteps", &steps.to_string()])
-        .args(["-var", "thermoN", &steps.to_string()])
-        .args(["-log", "none"]);
+    cmd.current_dir(wd).args(lammps_args(input, data, steps));
     let out = cmd.output().map_err(|e| format!("lmp: {e}"))?;
     let text = String::from_utf8_lossy(&out.stdout);
     if !out.status.success() {
@@ -264,12 +298,7 @@ fn engine_json(cmd: &mut Command, sub: &str) -> Result<Value, String> {
 
 fn run_ours(bin: &Path, state: &Path, steps: u64, threads: usize) -> Result<OursRun, String> {
     let v = engine_json(
-        Command::new(bin)
-            .args(["bench", "--state"])
-            .arg(state)
-            .args(["--dt-s", &DT_S.to_string()])
-            .args(["--steps", &steps.to_string()])
-            .args(["--threads", &threads.to_string(), "--json"]),
+        Command::new(bin).args(bench_args(state, steps, threads)),
         "bench",
     )?;
     let run = &v["runs"][0];
@@ -873,19 +902,8 @@ fn run_scaling_instructions(
         let m = import_state(&d, &st)?;
         let extra = counted_steps(m);
         let ours = |steps: u64| -> Result<(u64, u64), String> {
-            let args: Vec<String> = vec![
-                bin.display().to_string(),
-                "bench".into(),
-                "--state".into(),
-                st.display().to_string(),
-                "--dt-s".into(),
-                DT_S.to_string(),
-                "--steps".into(),
-                steps.to_string(),
-                "--threads".into(),
-                "1".into(),
-                "--json".into(),
-            ];
+            let mut args = vec![bin.display().to_string()];
+            args.extend(bench_args(&st, steps, 1));
             let (ir, out) = callgrind(&valgrind, &args, tdir.path(), &format!("ours{m}.{steps}"))?;
             let v: Value =
                 serde_json::from_str(&out).map_err(|e| format!("jkr-contact bench: {e}"))?;
@@ -901,22 +919,8 @@ fn run_scaling_instructions(
         let mut lmp_ipms = Value::Null;
         if let Some(lmp) = lmp {
             let run = |steps: u64| -> Result<u64, String> {
-                let args: Vec<String> = vec![
-                    lmp.display().to_string(),
-                    "-in".into(),
-                    input.display().to_string(),
-                    "-var".into(),
-                    "data".into(),
-                    d.display().to_string(),
-                    "-var".into(),
-                    "nsteps".into(),
-                    steps.to_string(),
-                    "-var".into(),
-                    "thermoN".into(),
-                    steps.to_string(),
-                    "-log".into(),
-                    "none".into(),
-                ];
+                let mut args = vec![lmp.display().to_string()];
+                args.extend(lammps_args(&input, &d, steps));
                 Ok(callgrind(&valgrind, &args, tdir.path(), &format!("lammps{m}.{steps}"))?.0)
             };
             eprintln!("bench: {m} monomers: LAMMPS under callgrind");
@@ -1007,6 +1011,22 @@ mod tests {
             let s = counted_steps(n);
             assert!(s >= 10 && s % 10 == 0, "{n}: {s}");
         }
+    }
+
+    #[test]
+    fn command_lines() {
+        // What run_lammps and the callgrind runs pass to lmp (in.aggregate's variables).
+        let a = lammps_args(Path::new("in.aggregate"), Path::new("/d/data.agg"), 20);
+        assert_eq!(
+            a.join(" "),
+            "-in in.aggregate -var data /d/data.agg -var nsteps 20 -var thermoN 20 -log none"
+        );
+        // What run_ours and the callgrind runs pass to jkr-contact.
+        let b = bench_args(Path::new("s.json"), 30, 2);
+        assert_eq!(
+            b.join(" "),
+            format!("bench --state s.json --dt-s {DT_S} --steps 30 --threads 2 --json")
+        );
     }
 
     #[test]
