@@ -568,10 +568,7 @@ pub fn run(quick: bool, json_out: bool, extra: &[String]) -> Result<Value, Strin
         "lammps": lmp.as_ref().map(|p| p.display().to_string()),
     });
     if json_out {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
-        );
+        print_json(&out)?;
     } else {
         let f = |v: &[f64]| {
             let (m, lo, hi) = median_spread(v);
@@ -682,6 +679,15 @@ fn in_process_threads(
     })
 }
 
+/// Prints a report as pretty JSON on stdout.
+fn print_json(out: &Value) -> Result<(), String> {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(out).map_err(|e| e.to_string())?
+    );
+    Ok(())
+}
+
 /// A JSON number with `decimals` decimals, or "-" for anything else (a size LAMMPS did not
 /// run).
 fn num_or_dash(v: &Value, decimals: usize) -> String {
@@ -786,10 +792,7 @@ fn run_scaling(
         "lammps": lmp.map(|p| p.display().to_string()),
     });
     if json_out {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
-        );
+        print_json(&out)?;
     } else {
         println!("ns per monomer-step, 1 thread / 1 rank (ours: median and lower quartile of the interleaved calls; LAMMPS: median and min of {} runs):", o.reps);
         for r in &rows {
@@ -946,10 +949,7 @@ fn run_scaling_instructions(
         "lammps": lmp.map(|p| p.display().to_string()),
     });
     if json_out {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
-        );
+        print_json(&out)?;
     } else {
         println!(
             "instructions per monomer-step, 1 thread / 1 rank (callgrind, difference of two runs):"
