@@ -707,6 +707,37 @@ fn max_over_min(rows: &[Value], key: &str) -> Value {
     json!(hi / lo)
 }
 
+/// One size of a scaling run: the generator's data file (absolute path), its imported engine
+/// state and its monomer count.
+struct ScalingInput {
+    data: PathBuf,
+    state: PathBuf,
+    monomers: usize,
+}
+
+/// The data file of every size in `sizes` (generated into `work` where missing) and its
+/// engine state, imported into `dir`.
+fn scaling_inputs(
+    sizes: &[usize],
+    bench_dir: &Path,
+    work: &Path,
+    dir: &Path,
+) -> Result<Vec<ScalingInput>, String> {
+    sizes
+        .iter()
+        .map(|&n| {
+            let d = generated_data_file(n, bench_dir, work)?;
+            let state = dir.join(format!("state{n}.json"));
+            let monomers = import_state(&d, &state)?;
+            Ok(ScalingInput {
+                data: std::path::absolute(&d).unwrap_or(d),
+                state,
+                monomers,
+            })
+        })
+        .collect()
+}
+
 /// `--scaling`: ns per monomer-step against the monomer count, ours (one process, all sizes
 /// interleaved) and LAMMPS (1 rank, alternating over the sizes), and the largest over the
 /// smallest cost of each (the target: within 15 %).
@@ -721,21 +752,13 @@ fn run_scaling(
 ) -> Result<Value, String> {
     let bin = engine_binary(root)?;
     let tdir = tempfile::tempdir().map_err(|e| e.to_string())?;
-    let mut datas = Vec::new();
-    let mut states = Vec::new();
-    let mut monomers = Vec::new();
-    for &n in sizes {
-        let d = generated_data_file(n, bench_dir, work)?;
-        let st = tdir.path().join(format!("state{n}.json"));
-        monomers.push(import_state(&d, &st)?);
-        datas.push(std::path::absolute(&d).unwrap_or(d));
-        states.push(st);
-    }
+    let inputs = scaling_inputs(sizes, bench_dir, work, tdir.path())?;
+    let monomers: Vec<usize> = inputs.iter().map(|x| x.monomers).collect();
     // Ours: ~10 steps of the largest system per call; 20 calls per size and repetition.
     let largest = monomers.iter().copied().max().unwrap_or(1);
     let mut cmd = Command::new(&bin);
     cmd.arg("compare");
-    for st in &states {
+    for st in inputs.iter().map(|x| &x.state) {
         cmd.arg("--state").arg(st);
     }
     cmd.args(["--dt-s", &DT_S.to_string(), "--threads", "1"])
@@ -753,7 +776,7 @@ fn run_scaling(
     if let Some(lmp) = lmp {
         let input = bench_dir.join("in.aggregate");
         for rep in 0..o.reps {
-            for (k, d) in datas.iter().enumerate() {
+            for (k, d) in inputs.iter().map(|x| &x.data).enumerate() {
                 let steps = (8_000_000 / monomers[k].max(1)).max(50) as u64;
                 let r = run_lammps(lmp, None, 1, &input, d, steps, tdir.path())?;
                 let ns = 1e9 * r.loop_s / (r.steps as f64 * r.atoms as f64);
@@ -898,11 +921,12 @@ fn run_scaling_instructions(
     let tdir = tempfile::tempdir().map_err(|e| e.to_string())?;
     let input = bench_dir.join("in.aggregate");
     let mut rows = Vec::new();
-    for &n in sizes {
-        let d = generated_data_file(n, bench_dir, work)?;
-        let d = std::path::absolute(&d).unwrap_or(d);
-        let st = tdir.path().join(format!("state{n}.json"));
-        let m = import_state(&d, &st)?;
+    for ScalingInput {
+        data: d,
+        state: st,
+        monomers: m,
+    } in scaling_inputs(sizes, bench_dir, work, tdir.path())?
+    {
         let extra = counted_steps(m);
         let ours = |steps: u64| -> Result<(u64, u64), String> {
             let mut args = vec![bin.display().to_string()];
