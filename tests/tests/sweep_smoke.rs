@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 
 use xtask::sweep::config::{ConfigSource, SweepConfig};
 use xtask::sweep::grid::{Grid, Shard};
+use xtask::sweep::records;
 use xtask::sweep::runner::{self, Outcome, RunOptions};
 use xtask::sweep::stages::{CollisionMeasure, CrateStages};
 use xtask::sweep::store::Store;
@@ -36,7 +37,7 @@ fn measures(out: &Path, grid: &Grid) -> Vec<(String, CollisionMeasure)> {
     let store = Store {
         root: out.to_path_buf(),
     };
-    runner::load_points(&store, grid)
+    records::load_points(&store, grid)
         .expect("point results load")
         .into_iter()
         .map(|p| (p.id, p.measure))

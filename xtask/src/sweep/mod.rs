@@ -11,6 +11,7 @@ pub mod figures;
 pub mod grid;
 mod png;
 pub mod progress;
+pub mod records;
 pub mod report;
 pub mod runner;
 pub mod slurm;

@@ -13,7 +13,7 @@ use super::config::SweepConfig;
 use super::figures::{self, Axes, Line, Markers, Panel};
 use super::grid::{Grid, PebbleKind};
 use super::progress::Progress;
-use super::runner::{self, PebbleRecord, PointResult, RunRecord};
+use super::records::{self, PebbleRecord, PointResult, RunRecord};
 use super::stages::{FitDatum, FitKind, FitOutcome, Stages};
 use super::store::{self, Store};
 
@@ -147,15 +147,6 @@ fn write_fit_csv(path: &Path, data: &[FitDatum]) -> Result<(), String> {
     store::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
-fn load_runs(store: &Store) -> Vec<RunRecord> {
-    let Ok(dir) = std::fs::read_dir(store.runs_dir()) else {
-        return Vec::new();
-    };
-    dir.filter_map(|e| e.ok())
-        .filter_map(|e| store::read_json(&e.path()).ok())
-        .collect()
-}
-
 fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     let (a, b) = (lo.log10(), hi.log10());
     (0..n)
@@ -178,7 +169,7 @@ pub fn build(
     stages: &dyn Stages,
     progress: &Progress,
 ) -> Result<ReportSummary, String> {
-    let mut points = runner::load_points(store, grid).map_err(|e| e.to_string())?;
+    let mut points = records::load_points(store, grid).map_err(|e| e.to_string())?;
     // Tables read best in grid order (material as configured, then phi_s, pebble, v0), not in
     // the id order the folder uses.
     let mat_index = |name: &str| cfg.materials.iter().position(|m| m.material.name == name);
@@ -190,8 +181,8 @@ pub fn build(
             .then(a.v0_cm_s.total_cmp(&b.v0_cm_s))
             .then(a.orientation.cmp(&b.orientation))
     });
-    let pebbles = runner::load_pebbles(store).map_err(|e| e.to_string())?;
-    let runs = load_runs(store);
+    let pebbles = records::load_pebbles(store).map_err(|e| e.to_string())?;
+    let runs = records::load_runs(store);
     let results = store.results_dir();
     let report = store.report_dir();
     for d in [&results, &report] {
@@ -438,8 +429,8 @@ fn draw_figures(
                         .collect(),
                 });
                 for p in &sel {
-                    let path = store.point_dir(&p.id).join(runner::SERIES_FILE);
-                    match runner::read_connections(&path) {
+                    let path = store.point_dir(&p.id).join(records::SERIES_FILE);
+                    match records::read_connections(&path) {
                         Ok(series) if !series.is_empty() => {
                             let first = series[0].connections.max(1) as f64;
                             p5.lines.push(Line {
