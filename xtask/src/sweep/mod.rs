@@ -7,8 +7,8 @@
 
 pub mod config;
 pub mod cost;
-pub mod figures;
 pub mod grid;
+mod plot;
 mod png;
 pub mod progress;
 pub mod records;
