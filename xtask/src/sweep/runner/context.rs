@@ -1,0 +1,80 @@
+//! The state one sweep invocation shares between its stages, and the ids and completion
+//! markers of its units (`docs/sweep.md`, "Output layout").
+
+use super::super::config::{ConfigSource, SweepConfig};
+use super::super::grid::{Grid, PebbleKey, PebbleKind, Point};
+use super::super::progress::Progress;
+use super::super::stages::Stages;
+use super::super::store::{self, Store};
+use super::options::{RunOptions, SweepError};
+
+/// Whether point `p` has a published result.
+pub(super) fn point_done(store: &Store, p: &Point) -> bool {
+    store.point_dir(&p.id()).join("result.json").is_file()
+}
+
+/// One invocation: its config, options, results folder, grid and progress output.
+pub(super) struct Runner<'a> {
+    pub(super) cfg: &'a SweepConfig,
+    pub(super) opts: &'a RunOptions,
+    pub(super) stages: &'a dyn Stages,
+    pub(super) store: Store,
+    pub(super) grid: Grid,
+    pub(super) progress: Progress,
+    pub(super) tag: String,
+}
+
+impl<'a> Runner<'a> {
+    /// Opens (or creates) the results folder, saves the config text beside it, opens the log.
+    pub(super) fn new(
+        src: &ConfigSource,
+        cfg: &'a SweepConfig,
+        opts: &'a RunOptions,
+        stages: &'a dyn Stages,
+    ) -> Result<Self, SweepError> {
+        let store = Store::open(&opts.out, &cfg.numbers_hash(), &cfg.name, opts.force)?;
+        store::write_atomic(&store.config_path(), src.text.as_bytes())?;
+        let progress =
+            Progress::new(Some(&store.log_path()), opts.quiet).map_err(SweepError::Log)?;
+        Ok(Self {
+            cfg,
+            opts,
+            stages,
+            grid: Grid::new(cfg),
+            store,
+            progress,
+            tag: opts.shard.tag(),
+        })
+    }
+
+    /// Id of material `mi`'s BCCA cell.
+    pub(super) fn bcca_id(&self, mi: usize) -> String {
+        format!(
+            "{}_bcca{}",
+            self.cfg.materials[mi].material.name, self.cfg.pebbles.cell_monomers
+        )
+    }
+
+    /// Id of material `mi`'s cell compressed to `phi_s`.
+    pub(super) fn cell_id(&self, mi: usize, phi_s: f64) -> String {
+        format!(
+            "{}_cell{}_phi{}",
+            self.cfg.materials[mi].material.name, self.cfg.pebbles.cell_monomers, phi_s
+        )
+    }
+
+    /// Whether prepared unit `id` is published (its `info.json` is written last).
+    pub(super) fn unit_done(&self, id: &str) -> bool {
+        self.store.pebble_dir(id).join("info.json").is_file()
+    }
+
+    /// Key of material `mi`'s pebble of `kind` at `phi_s`.
+    pub(super) fn pebble_key(&self, mi: usize, phi_s: f64, kind: PebbleKind) -> PebbleKey {
+        PebbleKey {
+            material_index: mi,
+            material: self.cfg.materials[mi].material.name.clone(),
+            phi_s,
+            kind,
+        }
+    }
+}

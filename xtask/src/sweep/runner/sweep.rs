@@ -1,0 +1,246 @@
+//! One sweep invocation from start to end: what is pending, the cost check, the preparation
+//! and collision stages, the run record, and the report once the whole grid is done.
+
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use super::super::config::{ConfigSource, SweepConfig};
+use super::super::cost::{self, CostEstimate};
+use super::super::grid::Point;
+use super::super::records::{PointResult, RunRecord};
+use super::super::report;
+use super::super::stages::Stages;
+use super::super::store;
+use super::context::{point_done, Runner};
+use super::options::{Outcome, RunOptions, SweepError};
+use super::pool::with_threads;
+
+/// Now in unix seconds (0 if the clock is before 1970), for the run record.
+fn unix_now() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0)
+}
+
+/// The sweep: `cargo xtask sweep`.
+pub fn run_sweep(
+    src: &ConfigSource,
+    cfg: &SweepConfig,
+    opts: &RunOptions,
+    stages: &dyn Stages,
+) -> Result<Outcome, SweepError> {
+    let threads = opts.threads;
+    with_threads(threads, || Runner::new(src, cfg, opts, stages)?.run())?
+}
+
+impl Runner<'_> {
+    /// Runs this invocation's share of the grid, then the report if the grid is complete.
+    fn run(mut self) -> Result<Outcome, SweepError> {
+        let started = Instant::now();
+        let started_unix = unix_now();
+        let stale = self.store.clean_stale(&self.tag)?;
+        let mine: Vec<&Point> = self.grid.shard_points(self.opts.shard);
+        let pending: Vec<Point> = mine
+            .iter()
+            .filter(|p| !point_done(&self.store, p))
+            .map(|p| (*p).clone())
+            .collect();
+        let needs = if self.opts.prepare_only {
+            // The preparation stage is sharded by material (each material's compression is
+            // one sequential chain), not by point.
+            let shard = self.opts.shard;
+            let mut all = self.needs(&self.grid.points);
+            all.retain(|mi, _| shard.owns(*mi));
+            all
+        } else {
+            self.needs(&pending)
+        };
+        let units_pending = self.pending_units(&needs);
+        let whole = self.opts.shard.n == 1;
+
+        self.progress.line(&format!(
+            "sweep '{}' (config {}) in {}: shard {} has {} of {} points, {} to run; {} pebble \
+             units to prepare{}",
+            self.cfg.name,
+            self.cfg.numbers_hash(),
+            self.store.root.display(),
+            self.opts.shard,
+            mine.len(),
+            self.grid.points.len(),
+            if self.opts.prepare_only {
+                0
+            } else {
+                pending.len()
+            },
+            units_pending,
+            if stale > 0 {
+                format!("; removed {stale} unfinished unit(s) of a killed run")
+            } else {
+                String::new()
+            }
+        ));
+
+        if units_pending == 0 && (pending.is_empty() || self.opts.prepare_only) {
+            if self.opts.prepare_only {
+                self.progress
+                    .line("all pebbles already prepared: nothing to do");
+                return Ok(Outcome::NothingToDo { points: mine.len() });
+            }
+            if !whole {
+                self.progress.line(&format!(
+                    "shard {} is complete: nothing to do (run --merge once every shard is)",
+                    self.opts.shard
+                ));
+                return Ok(Outcome::NothingToDo { points: mine.len() });
+            }
+            if report::is_current(&self.store, self.grid.points.len()) {
+                self.progress.line(&format!(
+                    "sweep '{}' is complete ({} points): nothing to do. Report: {}",
+                    self.cfg.name,
+                    self.grid.points.len(),
+                    self.store.report_dir().join("index.md").display()
+                ));
+                return Ok(Outcome::NothingToDo {
+                    points: self.grid.points.len(),
+                });
+            }
+        }
+
+        let compress_to: Vec<(usize, f64)> = needs
+            .iter()
+            .filter_map(|(&mi, need)| {
+                let phis = self.cell_phis(mi, need);
+                phis.iter()
+                    .any(|p| !self.unit_done(&self.cell_id(mi, *p)))
+                    .then(|| (mi, phis.last().copied().unwrap_or(0.0)))
+            })
+            .collect();
+        let estimate = cost::estimate(
+            self.cfg,
+            &compress_to,
+            if self.opts.prepare_only {
+                &[]
+            } else {
+                &pending
+            },
+        );
+        self.confirm_cost(&estimate)?;
+
+        let total_units = units_pending
+            + if self.opts.prepare_only {
+                0
+            } else {
+                pending.len()
+            };
+        self.progress.start_bar(total_units as u64, &self.cfg.name);
+
+        let mut monomer_steps = 0.0;
+        let (prepared, mut prep_errors) = self.prepare(&needs, &mut monomer_steps);
+        if self.opts.prepare_only {
+            self.progress.finish_bar();
+            self.record_run(started_unix, started, prepared, 0, monomer_steps)?;
+            if !prep_errors.is_empty() {
+                return Err(prep_errors.remove(0));
+            }
+            self.progress.line(&format!(
+                "prepared {prepared} pebble unit(s); --prepare-only: stopping"
+            ));
+            return Ok(Outcome::Prepared { units: prepared });
+        }
+
+        let results = self.collide_all(&pending);
+        self.progress.finish_bar();
+
+        let ok: Vec<&PointResult> = results.iter().filter_map(|r| r.as_ref().ok()).collect();
+        monomer_steps += ok.iter().map(|r| r.monomer_steps).sum::<f64>();
+        self.record_run(started_unix, started, prepared, ok.len(), monomer_steps)?;
+        let failed: Vec<&String> = results.iter().filter_map(|r| r.as_ref().err()).collect();
+        if !prep_errors.is_empty() {
+            // The other materials' points are saved; the report waits for a complete grid.
+            self.progress.line(&format!(
+                "{} of {} points ran; a pebble preparation failed, so the report is not built",
+                ok.len(),
+                results.len()
+            ));
+            return Err(prep_errors.remove(0));
+        }
+        if let Some(first) = failed.first() {
+            return Err(SweepError::Points {
+                failed: failed.len(),
+                total: results.len(),
+                first: (*first).clone(),
+            });
+        }
+        self.progress.line(&format!(
+            "ran {} point(s) and {} pebble unit(s) in {:.1} s ({:.3e} monomer-steps)",
+            ok.len(),
+            prepared,
+            started.elapsed().as_secs_f64(),
+            monomer_steps
+        ));
+        if !whole {
+            self.progress.line(&format!(
+                "shard {} done; when every shard is, run: cargo xtask sweep --merge --out {}",
+                self.opts.shard,
+                self.store.root.display()
+            ));
+            return Ok(Outcome::ShardDone { ran: ok.len() });
+        }
+        let summary = report::build(
+            &self.store,
+            self.cfg,
+            &self.grid,
+            self.stages,
+            &self.progress,
+        )
+        .map_err(SweepError::Report)?;
+        Ok(Outcome::Report(summary))
+    }
+
+    fn confirm_cost(&self, est: &CostEstimate) -> Result<(), SweepError> {
+        // Only measure the engine when the work is large enough for the answer to matter: the
+        // measurement itself takes a few seconds.
+        let big = est.total_monomer_steps() > cost::CONFIRM_MONOMER_STEPS;
+        let msps = if big {
+            self.cfg
+                .materials
+                .first()
+                .and_then(|m| self.stages.engine_msps(&m.material).ok())
+        } else {
+            None
+        };
+        let text = est.describe(msps);
+        self.progress.line(&text);
+        if big && !self.opts.yes {
+            return Err(SweepError::NeedsYes(text));
+        }
+        Ok(())
+    }
+
+    fn record_run(
+        &self,
+        started_unix: u64,
+        started: Instant,
+        units: usize,
+        points: usize,
+        monomer_steps: f64,
+    ) -> Result<(), SweepError> {
+        let rec = RunRecord {
+            shard: self.tag.clone(),
+            started_unix,
+            wall_s: started.elapsed().as_secs_f64(),
+            units_prepared: units,
+            points_run: points,
+            monomer_steps,
+            threads: rayon::current_num_threads(),
+        };
+        let path = self.store.runs_dir().join(format!(
+            "{}-{}-{}.json",
+            self.tag,
+            started_unix,
+            std::process::id()
+        ));
+        store::write_json(&path, &rec)?;
+        Ok(())
+    }
+}
