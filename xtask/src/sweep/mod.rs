@@ -2,8 +2,9 @@
 //!
 //! One job per module: `config` (the TOML file), `grid` (points, ids, seeds, shards), `stages`
 //! (the only module that calls the physics crates), `store` (results folder, atomic
-//! publication), `runner` (the run itself), `cost` (estimates), `progress` (bar and log),
-//! `report` and `figures` (the output), `slurm` (cluster scripts).
+//! publication), `records` (the stored results and their loaders), `runner` (the run itself),
+//! `cost` (estimates), `progress` (bar and log), `report` (the output; `plot` draws its SVGs),
+//! `slurm` (cluster scripts).
 
 pub mod config;
 pub mod cost;
