@@ -5,8 +5,8 @@ use glam::DVec3;
 use jkr_contact::engine::{Boundary, Engine, EngineConfig};
 use jkr_contact::EnergyLedger;
 
+use crate::dynamics::Dynamics;
 use crate::error::{CollisionError, Result};
-use crate::run::Dynamics;
 use crate::scene::Scene;
 
 /// The jkr-contact engine running a collision scene.

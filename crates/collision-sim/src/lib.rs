@@ -20,6 +20,7 @@
 //! collision_sim::write_outputs(&out, "runs/ice-200".as_ref(), &Default::default()).unwrap();
 //! ```
 
+mod dynamics;
 mod engine;
 mod error;
 pub mod measure;

@@ -8,6 +8,7 @@ use jkr_contact::{Material, MaterialConstants};
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
+use crate::dynamics::Dynamics;
 use crate::error::{CollisionError, Result};
 use crate::measure::{
     contact_points, cross_contact_count, pebble_radius_cm, ContactPoint, Label, Measurements,
@@ -95,23 +96,6 @@ impl CollisionParams {
         }
         Ok(())
     }
-}
-
-/// The particle dynamics a run drives. The real implementation wraps the jkr-contact engine
-/// (`engine.rs`); tests can substitute simpler dynamics.
-pub(crate) trait Dynamics {
-    /// Advances `n` steps.
-    fn advance(&mut self, n: u64) -> Result<()>;
-    /// Monomer positions (cm).
-    fn positions_cm(&self) -> &[DVec3];
-    /// Monomer velocities (cm/s).
-    fn velocities_cm_s(&self) -> &[DVec3];
-    /// Current contact pairs (i, j), written into `out` (cleared first).
-    fn contact_pairs(&self, out: &mut Vec<(u32, u32)>);
-    /// Energy-ledger balance error, relative to the initial kinetic energy.
-    fn energy_error(&self) -> f64;
-    /// The energy ledger as key/value pairs (erg) for the summary.
-    fn energy_ledger(&self) -> serde_json::Value;
 }
 
 /// One sample of the connection time series (paper Fig. 5).

@@ -1,6 +1,6 @@
 //! The crate's error type: every failure names the offending value and its allowed range.
 
-use crate::model::SaturationKind;
+use crate::saturation::SaturationKind;
 
 /// Everything that can go wrong in the contact model, its fits and its I/O.
 #[derive(Debug, thiserror::Error)]

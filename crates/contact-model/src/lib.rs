@@ -26,6 +26,7 @@ mod io;
 mod model;
 pub mod montecarlo;
 pub mod plot;
+mod saturation;
 
 pub use data::{load_fit_points, synthetic_rows, DataRow, FitPoint, Selection, SyntheticSpec};
 pub use error::ModelError;
@@ -34,6 +35,7 @@ pub use io::write_atomic;
 pub use jkr_contact::Material;
 pub use model::{
     compressive_strength_dyn_cm2, volume_loss_over_rp3, ContactModel, ContactSolution, Model,
-    Saturation, SaturationKind, C2_DEFAULT, C_CON_DEFAULT, C_DEFAULT, PHI_MAX,
+    Saturation, C2_DEFAULT, C_CON_DEFAULT, C_DEFAULT, PHI_MAX,
 };
 pub use montecarlo::{mc_error, mc_table, McStats, McTable};
+pub use saturation::SaturationKind;

@@ -19,6 +19,7 @@ use jkr_contact::Material;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_open, check_positive, ModelError};
+use crate::saturation::SaturationKind;
 
 /// Closest-packing filling factor phi_max = sqrt(2) pi / 6 = 0.7405 (paper Eq. 5).
 pub const PHI_MAX: f64 = SQRT_2 * PI / 6.0;
@@ -45,26 +46,6 @@ impl Model {
             Model::One => C_DEFAULT,
             Model::Two => C2_DEFAULT,
         }
-    }
-}
-
-/// Why the inverse a/r_p(v0) cannot go beyond a certain v0.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SaturationKind {
-    /// a reaches r_p while phi_e < phi_max: v0(a/r_p = 1) is finite and is the maximum.
-    PebbleRadius,
-    /// phi_e reaches phi_max at some a/r_p < 1, where v0 diverges. The maximum is then v0 at the
-    /// largest double a/r_p with phi_e < phi_max (huge, but finite).
-    ClosePacking,
-}
-
-impl std::fmt::Display for SaturationKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            SaturationKind::PebbleRadius => "a reaches r_p",
-            SaturationKind::ClosePacking => "phi_e reaches phi_max",
-        })
     }
 }
 

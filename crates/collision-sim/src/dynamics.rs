@@ -1,0 +1,22 @@
+//! The particle dynamics a collision run drives (`run.rs`). The real implementation wraps the
+//! jkr-contact engine (`engine.rs`); tests can substitute simpler dynamics.
+
+use glam::DVec3;
+
+use crate::error::Result;
+
+/// What the run driver needs from the particle dynamics (`docs/collisions.md`).
+pub(crate) trait Dynamics {
+    /// Advances `n` steps.
+    fn advance(&mut self, n: u64) -> Result<()>;
+    /// Monomer positions (cm).
+    fn positions_cm(&self) -> &[DVec3];
+    /// Monomer velocities (cm/s).
+    fn velocities_cm_s(&self) -> &[DVec3];
+    /// Current contact pairs (i, j), written into `out` (cleared first).
+    fn contact_pairs(&self, out: &mut Vec<(u32, u32)>);
+    /// Energy-ledger balance error, relative to the initial kinetic energy.
+    fn energy_error(&self) -> f64;
+    /// The energy ledger as key/value pairs (erg) for the summary.
+    fn energy_ledger(&self) -> serde_json::Value;
+}
