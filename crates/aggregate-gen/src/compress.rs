@@ -249,7 +249,7 @@ impl PressureCurve {
         let bytes = w
             .into_inner()
             .map_err(|e| AggregateError::io(path, std::io::Error::other(e.to_string())))?;
-        crate::io::write_atomically(path, &bytes)
+        jkr_contact::io::write_atomically(path, &bytes).map_err(Into::into)
     }
 }
 

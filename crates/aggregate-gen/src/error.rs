@@ -86,6 +86,14 @@ fn fmt_path(path: &Option<PathBuf>) -> String {
     }
 }
 
+/// A failed atomic write is an I/O error on that file.
+impl From<jkr_contact::io::WriteError> for AggregateError {
+    fn from(e: jkr_contact::io::WriteError) -> Self {
+        let jkr_contact::io::WriteError::Io { path, source } = e;
+        Self::Io { path, source }
+    }
+}
+
 impl AggregateError {
     pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
         Self::Io {

@@ -6,11 +6,12 @@ use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 
 use glam::DVec3;
+use jkr_contact::io::write_atomically;
 use jkr_contact::Material;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{AggregateError, Result};
-use crate::io::{read_file, write_atomically};
+use crate::io::read_file;
 
 /// The format version this build reads and writes. Bump it on any change of meaning or shape.
 pub const FORMAT_VERSION: u32 = 1;
@@ -167,7 +168,7 @@ impl Aggregate {
     /// Validates, then writes atomically (temp file in the same directory + rename).
     pub fn write(&self, path: &Path) -> Result<()> {
         let bytes = self.to_json_bytes().map_err(|e| e.with_path(path))?;
-        write_atomically(path, &bytes)
+        write_atomically(path, &bytes).map_err(Into::into)
     }
 
     /// Checks every structural and physical invariant the rest of the pipeline relies on.

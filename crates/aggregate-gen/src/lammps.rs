@@ -11,12 +11,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use glam::DVec3;
+use jkr_contact::io::write_atomically;
 use jkr_contact::Material;
 use serde_json::json;
 
 use crate::error::{AggregateError, Result};
 use crate::format::Aggregate;
-use crate::io::{read_file, write_atomically};
+use crate::io::read_file;
 use crate::neighbors::touching_contacts;
 use crate::order::{renumber, MonomerOrder};
 
@@ -222,7 +223,7 @@ pub fn lammps_data_string(agg: &Aggregate) -> String {
 /// Writes the LAMMPS data file atomically.
 pub fn write_lammps_data(agg: &Aggregate, path: &Path) -> Result<()> {
     agg.validate()?;
-    write_atomically(path, lammps_data_string(agg).as_bytes())
+    write_atomically(path, lammps_data_string(agg).as_bytes()).map_err(Into::into)
 }
 
 #[derive(Debug, Clone, Copy)]

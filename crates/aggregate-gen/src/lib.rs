@@ -41,7 +41,6 @@ pub use compress::{
 };
 pub use error::{AggregateError, Result};
 pub use format::{code_version, Aggregate, GrowthLevel, Provenance, FORMAT_VERSION};
-pub use io::write_atomically;
 pub use jkr_contact::engine::{BoxMotion, ContactRecord};
 pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, ImportOptions};
 pub use order::MonomerOrder;

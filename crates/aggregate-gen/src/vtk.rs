@@ -4,9 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use jkr_contact::io::write_atomically;
+
 use crate::error::Result;
 use crate::format::Aggregate;
-use crate::io::write_atomically;
 
 /// Renders the `.vtp` document. Contacts that cross the periodic boundary (non-zero shift)
 /// are left out, since a line between the two wrapped centres would span the box.
@@ -95,7 +96,7 @@ fn write_cells(s: &mut String, tag: &str, cells: impl Iterator<Item = Vec<usize>
 
 /// Writes the `.vtp` file atomically.
 pub fn write_vtp(agg: &Aggregate, path: &Path, with_contacts: bool) -> Result<()> {
-    write_atomically(path, vtp_string(agg, with_contacts).as_bytes())
+    write_atomically(path, vtp_string(agg, with_contacts).as_bytes()).map_err(Into::into)
 }
 
 #[cfg(test)]

@@ -66,6 +66,14 @@ pub enum CollisionError {
     },
 }
 
+/// A failed atomic write is an I/O error on that file.
+impl From<jkr_contact::io::WriteError> for CollisionError {
+    fn from(e: jkr_contact::io::WriteError) -> Self {
+        let jkr_contact::io::WriteError::Io { path, source } = e;
+        Self::Io { path, source }
+    }
+}
+
 impl CollisionError {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Self::Io {

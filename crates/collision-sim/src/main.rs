@@ -274,7 +274,7 @@ fn write_scene(
         path: path.to_path_buf(),
         source: e.into(),
     })?;
-    aggregate_gen::write_atomically(path, &bytes)?;
+    jkr_contact::io::write_atomically(path, &bytes)?;
     log(&format!(
         "collision-sim: wrote the initial state of {} monomers ({} contacts, v0 = {} cm/s, \
          seed {}) to {}",

@@ -104,3 +104,11 @@ pub enum CometError {
     #[error("figure: {0}")]
     Figure(String),
 }
+
+/// A failed atomic write is a figure error naming the file.
+impl From<jkr_contact::io::WriteError> for CometError {
+    fn from(e: jkr_contact::io::WriteError) -> Self {
+        let jkr_contact::io::WriteError::Io { path, source } = e;
+        Self::Figure(format!("{}: {source}", path.display()))
+    }
+}

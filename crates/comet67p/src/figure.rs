@@ -2,7 +2,6 @@
 //! r_bounce), both compositions (blue ice, orange silicate), both ends of the T_agg range
 //! (solid, dashed); P_comp dotted. SVG, written atomically.
 
-use std::io::Write;
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -176,22 +175,8 @@ pub fn render_svg(params: &CometParams) -> Result<String, CometError> {
     Ok(svg)
 }
 
-/// Writes `contents` to `path` atomically: a temporary file in the same directory, then rename.
-pub fn write_atomically(path: &Path, contents: &str) -> Result<(), CometError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let io = |e: std::io::Error| CometError::Figure(format!("{}: {e}", path.display()));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
-    tmp.write_all(contents.as_bytes()).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
-}
-
 /// Draws Fig. 7 into `path` (SVG).
 pub fn write_figure(params: &CometParams, path: &Path) -> Result<(), CometError> {
     let svg = render_svg(params)?;
-    write_atomically(path, &svg)
+    jkr_contact::io::write_atomically(path, svg.as_bytes()).map_err(Into::into)
 }

@@ -36,7 +36,7 @@ mod units;
 
 pub use bounce::{bounce_mass_g, bounce_radius_cm};
 pub use error::CometError;
-pub use figure::{render_svg, write_atomically, write_figure};
+pub use figure::{render_svg, write_figure};
 pub use gravity::{
     central_pressure_dyn_cm2, comet_mass_g, diameter_for_central_pressure_km,
     pebble_contact_pressure_dyn_cm2, G_CGS,

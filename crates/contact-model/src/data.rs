@@ -209,7 +209,7 @@ pub fn write_rows_csv(path: &Path, rows: &[DataRow]) -> Result<(), ModelError> {
         path: path.display().to_string(),
         detail: e.to_string(),
     })?;
-    crate::io::write_atomic(path, &bytes)
+    jkr_contact::io::write_atomically(path, &bytes).map_err(Into::into)
 }
 
 /// How to build a synthetic data set from the model itself (tests, demos, benchmarks).

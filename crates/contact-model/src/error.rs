@@ -113,6 +113,17 @@ pub enum ModelError {
     },
 }
 
+/// A failed atomic write is an output error on that file.
+impl From<jkr_contact::io::WriteError> for ModelError {
+    fn from(e: jkr_contact::io::WriteError) -> Self {
+        let jkr_contact::io::WriteError::Io { path, source } = e;
+        Self::Output {
+            path: path.display().to_string(),
+            detail: source.to_string(),
+        }
+    }
+}
+
 /// `Ok(x)` when `x` is finite and `lo < x < hi` (open interval), else `OutOfRange`.
 pub(crate) fn check_open(name: &'static str, x: f64, lo: f64, hi: f64) -> Result<f64, ModelError> {
     if x.is_finite() && x > lo && x < hi {

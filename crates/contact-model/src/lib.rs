@@ -22,7 +22,6 @@
 pub mod data;
 mod error;
 pub mod fit;
-mod io;
 mod model;
 pub mod montecarlo;
 pub mod plot;
@@ -31,7 +30,6 @@ mod saturation;
 pub use data::{load_fit_points, synthetic_rows, DataRow, FitPoint, Selection, SyntheticSpec};
 pub use error::ModelError;
 pub use fit::{fit_c, fit_c2, fit_c_con, FitOptions, FitResult, FitTarget, Sigma2Curve};
-pub use io::write_atomic;
 pub use jkr_contact::Material;
 pub use model::{
     compressive_strength_dyn_cm2, volume_loss_over_rp3, ContactModel, ContactSolution, Model,

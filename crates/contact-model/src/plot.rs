@@ -9,8 +9,8 @@ use plotters::prelude::*;
 use crate::data::FitPoint;
 use crate::error::ModelError;
 use crate::fit::{log_grid, FitResult};
-use crate::io::write_atomic;
 use crate::model::{ContactModel, Model};
+use jkr_contact::io::write_atomically;
 use jkr_contact::Material;
 
 const SIZE: (u32, u32) = (800, 600);
@@ -113,7 +113,7 @@ pub fn plot_model_curves(
             .map_err(|e| draw_err(path, e))?;
         root.present().map_err(|e| draw_err(path, e))?;
     }
-    write_atomic(path, svg.as_bytes())
+    write_atomically(path, svg.as_bytes()).map_err(Into::into)
 }
 
 /// Fig. 6: N_con (r_p/r0)^-2 against a/r_p from Eq. 15 (phi_e from Eq. 6 at `c`) for each phi_s,
@@ -187,7 +187,7 @@ pub fn plot_n_con(
             .map_err(|e| draw_err(path, e))?;
         root.present().map_err(|e| draw_err(path, e))?;
     }
-    write_atomic(path, svg.as_bytes())
+    write_atomically(path, svg.as_bytes()).map_err(Into::into)
 }
 
 /// Fig. 8 (and 7, 10): sigma^2 against the fitted constant, with the minimum marked.
@@ -245,7 +245,7 @@ pub fn plot_sigma2_curve(fit: &FitResult, path: &Path) -> Result<(), ModelError>
             .map_err(|e| draw_err(path, e))?;
         root.present().map_err(|e| draw_err(path, e))?;
     }
-    write_atomic(path, svg.as_bytes())
+    write_atomically(path, svg.as_bytes()).map_err(Into::into)
 }
 
 /// Fig. 9: the full model, the corrected small-v0 power law and the paper's printed Appendix D
@@ -338,5 +338,5 @@ pub fn plot_power_law(
             .map_err(|e| draw_err(path, e))?;
         root.present().map_err(|e| draw_err(path, e))?;
     }
-    write_atomic(path, svg.as_bytes())
+    write_atomically(path, svg.as_bytes()).map_err(Into::into)
 }

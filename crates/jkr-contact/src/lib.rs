@@ -30,6 +30,7 @@
 
 pub mod bench;
 pub mod engine;
+pub mod io;
 pub mod jkr;
 mod ledger;
 mod material;

@@ -19,7 +19,6 @@
 //! the same pebble on shared storage cannot tear it: the second rename fails and is ignored.
 
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -76,18 +75,14 @@ pub fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, StoreError> {
     })
 }
 
-/// Writes `bytes` to `path` atomically: a temp file in the same folder, fsync, rename.
+/// Creates the folder, then writes `bytes` to `path` with `jkr_contact::io::write_atomically`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     io(dir, fs::create_dir_all(dir))?;
-    let mut tmp = io(dir, tempfile::NamedTempFile::new_in(dir))?;
-    io(path, tmp.write_all(bytes))?;
-    io(path, tmp.as_file().sync_all())?;
-    tmp.persist(path).map_err(|e| StoreError::Io {
-        path: path.to_path_buf(),
-        source: e.error,
-    })?;
-    Ok(())
+    jkr_contact::io::write_atomically(path, bytes).map_err(|e| {
+        let jkr_contact::io::WriteError::Io { path, source } = e;
+        StoreError::Io { path, source }
+    })
 }
 
 /// Pretty JSON, atomically.
