@@ -130,7 +130,7 @@ pub fn read_lammps_data(
     agg.velocities_cm_s = velocities;
     agg.angular_velocities_rad_s = spins;
     agg.contacts = touching_contacts(&agg.positions_cm, None, r0, options.contact_tolerance);
-    let mut agg = renumber(options, agg, &ids, &mut p);
+    let mut agg = renumber(options.order, agg, &ids, &mut p);
     p.insert("source".into(), json!(path.display().to_string()));
     p.insert(
         "format".into(),

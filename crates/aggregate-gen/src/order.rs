@@ -30,7 +30,6 @@ use glam::DVec3;
 use serde_json::json;
 
 use crate::format::{Aggregate, ContactRecord};
-use crate::ImportOptions;
 
 /// Numbering of the monomers of an imported aggregate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -268,16 +267,15 @@ pub(crate) fn rcm_renumbered(agg: &Aggregate) -> (Aggregate, Vec<usize>) {
 }
 
 /// An imported aggregate (in the file's order, with its contacts) renumbered in
-/// `options.order`, and the provenance entries that record it ("monomer_order", and
+/// `order` (the importers' `ImportOptions::order`), and the provenance entries that record it ("monomer_order", and
 /// "file_ids" = the file id of each monomer in the new numbering when it differs from the
 /// file's). RCM numbers the graph of the contacts.
 pub(crate) fn renumber(
-    options: &ImportOptions,
+    order: MonomerOrder,
     agg: Aggregate,
     ids: &[i64],
     p: &mut BTreeMap<String, serde_json::Value>,
 ) -> Aggregate {
-    let order = options.order;
     p.insert("monomer_order".into(), json!(order.name()));
     let perm = match order {
         MonomerOrder::File => return agg,

@@ -131,7 +131,7 @@ pub fn read_xyz(
         material.r0_cm,
         options.contact_tolerance,
     );
-    let mut agg = renumber(options, agg, &ids, &mut p);
+    let mut agg = renumber(options.order, agg, &ids, &mut p);
     p.insert("source".into(), json!(path.display().to_string()));
     p.insert("unit_cm".into(), json!(scale));
     p.insert("contact_tolerance".into(), json!(options.contact_tolerance));
