@@ -1,6 +1,6 @@
 //! The crate's error type: every failure names the offending value and its allowed range.
 
-use crate::model::SaturationKind;
+use crate::saturation::SaturationKind;
 
 /// Everything that can go wrong in the contact model, its fits and its I/O.
 #[derive(Debug, thiserror::Error)]
@@ -111,6 +111,17 @@ pub enum ModelError {
         /// The I/O or drawing error.
         detail: String,
     },
+}
+
+/// A failed atomic write is an output error on that file.
+impl From<jkr_contact::io::WriteError> for ModelError {
+    fn from(e: jkr_contact::io::WriteError) -> Self {
+        let jkr_contact::io::WriteError::Io { path, source } = e;
+        Self::Output {
+            path: path.display().to_string(),
+            detail: source.to_string(),
+        }
+    }
 }
 
 /// `Ok(x)` when `x` is finite and `lo < x < hi` (open interval), else `OutOfRange`.
