@@ -20,9 +20,6 @@ use std::path::{Path, PathBuf};
 /// Known import edges (from, to), workspace-relative, tolerated until their fix is merged.
 /// Each entry must still exist: a stale entry fails the test, so it gets deleted.
 const ALLOWED_EDGES: &[(&str, &str)] = &[
-    // xtask's sweep circle report.rs <-> runner.rs, being split apart on another branch;
-    // delete this entry once that fix is merged.
-    ("xtask/src/sweep/report.rs", "xtask/src/sweep/runner.rs"),
 ];
 
 /// The most lines any library or xtask source file may have.
@@ -35,9 +32,6 @@ const ENGINE_DIR: &str = "crates/jkr-contact/src/engine/";
 /// must be removed from this list.
 const ALLOWED_LONG_FILES: &[&str] = &[
     "crates/jkr-contact/src/engine/mod.rs",
-    "xtask/src/sweep/runner.rs",
-    "xtask/src/sweep/report.rs",
-    "xtask/src/sweep/config.rs",
     "xtask/src/bench_lammps.rs",
 ];
 
