@@ -1,8 +1,8 @@
 //! Project automation for pebble-contact, as a library so the integration tests can drive it.
 //!
 //! * [`sweep`]: `cargo xtask sweep`, the paper's whole pipeline over a grid (see `docs/sweep.md`).
-//! * [`bench`]: `cargo xtask bench`, the engine and model benchmarks into `docs/performance.md`.
+//! * [`bench`]: `cargo xtask bench`, the engine and model benchmarks into `docs/performance.md`,
+//!   and the comparisons with LAMMPS (`bench vs-lammps`, `bench scaling`).
 
 pub mod bench;
-pub mod bench_lammps;
 pub mod sweep;

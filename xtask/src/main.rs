@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use xtask::bench::BenchArgs;
 use xtask::sweep::config::ConfigSource;
 use xtask::sweep::grid::Shard;
 use xtask::sweep::runner::{self, Outcome, RunOptions};
@@ -30,7 +31,7 @@ enum Cmd {
     /// fits -> figures -> report (OUT/report/index.md). Resumable: rerun to continue.
     Sweep(SweepArgs),
     /// Run the engine and model benchmarks (release builds) and write the table into
-    /// docs/performance.md.
+    /// docs/performance.md; or compare with LAMMPS (`bench vs-lammps`, `bench scaling`).
     Bench(BenchArgs),
 }
 
@@ -75,35 +76,11 @@ struct SweepArgs {
     quiet: bool,
 }
 
-#[derive(Args)]
-struct BenchArgs {
-    /// Print the results as JSON on stdout.
-    #[arg(long)]
-    json: bool,
-    /// Short runs (smaller sizes, fewer repetitions).
-    #[arg(long)]
-    quick: bool,
-    /// Our engine and LAMMPS side by side on the same data file, alternating (issue 8;
-    /// xtask/src/bench_lammps.rs). Options after `--`: --data FILE --steps N --reps N --no-2t,
-    /// or --scaling N1,N2,... (cost per monomer-step against size) with --reps N, or with
-    /// --instructions (instructions per monomer-step under valgrind's callgrind instead).
-    #[arg(long)]
-    vs_lammps: bool,
-    /// Options of --vs-lammps (after `--`).
-    #[arg(last = true, requires = "vs_lammps")]
-    vs_lammps_args: Vec<String>,
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.cmd {
         Cmd::Sweep(a) => sweep(a),
-        Cmd::Bench(a) if a.vs_lammps => {
-            xtask::bench_lammps::run(a.quick, a.json, &a.vs_lammps_args).map(|_| ())
-        }
-        Cmd::Bench(a) => xtask::bench::run(a.quick, a.json)
-            .map(|_| ())
-            .map_err(|e| e.to_string()),
+        Cmd::Bench(a) => xtask::bench::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

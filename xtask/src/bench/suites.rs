@@ -1,9 +1,8 @@
-//! `cargo xtask bench`: the engine and model benchmarks in one command.
+//! `cargo xtask bench` without a subcommand: the engine and model benchmarks in one command.
 //!
 //! Builds the `jkr-contact` and `contact-model` binaries in release, runs their `bench --json`
 //! subcommands, prints one table and writes it into `docs/performance.md` between the markers
-//! below, so hand-written sections of that file survive. (A `--vs-lammps` mode, issue 8, would
-//! add one more [`Suite`] here.)
+//! below, so hand-written sections of that file survive.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
