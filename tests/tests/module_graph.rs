@@ -32,7 +32,6 @@ const ENGINE_DIR: &str = "crates/jkr-contact/src/engine/";
 /// must be removed from this list.
 const ALLOWED_LONG_FILES: &[&str] = &[
     "crates/jkr-contact/src/engine/mod.rs",
-    "xtask/src/bench_lammps.rs",
 ];
 
 type Graph = BTreeMap<String, BTreeSet<String>>;
