@@ -1,0 +1,245 @@
+//! Read-only views of the engine: accessors, the energy ledger, the virial pressure and the
+//! heap-memory figure; and the energy tallies and counters they report.
+
+use glam::DVec3;
+
+use super::config::{Boundary, ContactRecord, EngineConfig};
+use super::kernel::{D_BREAK, D_ROLL, D_SLIDE, D_TWIST};
+use super::periodic::separation;
+use super::Engine;
+use crate::pair;
+use crate::{EnergyLedger, Material, MaterialConstants};
+
+/// Heap bytes of a vector's buffer (its capacity, not its length).
+pub(crate) fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
+/// The energy accumulators of the ledger that no per-pair array holds.
+#[derive(Debug, Default)]
+pub(crate) struct Tallies {
+    /// Dissipation folded from pairs that left the pair list (rolling, sliding, twisting,
+    /// breaking).
+    pub(crate) folded_erg: [f64; 4],
+    /// Work done against the damping forces (erg).
+    pub(crate) damping_erg: f64,
+    /// Work done on the system by the moving box (erg).
+    pub(crate) boundary_work_erg: f64,
+    /// G = dU/dL at the last pair pass (`sum_boundary`).
+    pub(crate) boundary_sum: f64,
+    /// The fixed chunks of the deterministic sums (`det_sum`, `sum_boundary`).
+    pub(crate) chunk_sums: Vec<f64>,
+}
+
+impl Tallies {
+    /// Heap bytes of the chunk sums (capacity).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        let Self {
+            folded_erg: _,
+            damping_erg: _,
+            boundary_work_erg: _,
+            boundary_sum: _,
+            chunk_sums,
+        } = self;
+        vec_bytes(chunk_sums)
+    }
+}
+
+/// Simulated time and event counts since construction.
+#[derive(Debug, Default)]
+pub(crate) struct Counters {
+    pub(crate) time_s: f64,
+    pub(crate) steps: u64,
+    /// Pair-list rebuilds, the initial one included.
+    pub(crate) rebuilds: u64,
+}
+
+impl Engine {
+    // ------------------------------------------------------------------ access
+
+    /// Monomer positions (cm); periodic positions lie in [0, L).
+    pub fn positions(&self) -> &[DVec3] {
+        &self.particles.pos
+    }
+
+    /// Monomer velocities (cm/s).
+    pub fn velocities(&self) -> &[DVec3] {
+        &self.particles.vel
+    }
+
+    /// Monomer angular velocities (rad/s).
+    pub fn angular_velocities(&self) -> &[DVec3] {
+        &self.particles.omega
+    }
+
+    /// The current contacts with their full history, sorted by (i, j, shift).
+    pub fn contacts(&self) -> Vec<ContactRecord> {
+        self.list
+            .pairs
+            .iter()
+            .filter_map(|p| {
+                p.contact().map(|s| ContactRecord {
+                    i: p.i as usize,
+                    j: p.j as usize,
+                    shift: p.shift_i32(),
+                    n_i: s.n_i,
+                    n_j: s.n_j,
+                    twist_rad: s.twist_rad,
+                })
+            })
+            .collect()
+    }
+
+    /// The contacting pairs (i, j) without history, appended to `out` after clearing it.
+    pub fn contact_pairs(&self, out: &mut Vec<(u32, u32)>) {
+        out.clear();
+        out.extend(
+            self.list
+                .pairs
+                .iter()
+                .filter(|p| p.in_contact)
+                .map(|p| (p.i, p.j)),
+        );
+    }
+
+    /// Number of contacts.
+    pub fn contact_count(&self) -> usize {
+        self.list.pairs.iter().filter(|p| p.in_contact).count()
+    }
+
+    /// Number of monomers.
+    pub fn len(&self) -> usize {
+        self.particles.pos.len()
+    }
+
+    /// True when there are no monomers.
+    pub fn is_empty(&self) -> bool {
+        self.particles.pos.is_empty()
+    }
+
+    /// The material.
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    /// The material's derived constants.
+    pub fn constants(&self) -> &MaterialConstants {
+        &self.c
+    }
+
+    /// The configuration (with the current k_n and box side).
+    pub fn config(&self) -> EngineConfig {
+        let mut c = self.config;
+        if self.pbox.periodic {
+            c.boundary = Boundary::Periodic {
+                side_cm: self.pbox.side_cm,
+            };
+        }
+        c
+    }
+
+    /// Simulated time since construction (s).
+    pub fn time_s(&self) -> f64 {
+        self.count.time_s
+    }
+
+    /// Steps taken since construction.
+    pub fn steps(&self) -> u64 {
+        self.count.steps
+    }
+
+    /// Pair-list rebuilds so far (including the initial one).
+    pub fn pair_list_rebuilds(&self) -> u64 {
+        self.count.rebuilds
+    }
+
+    /// Candidate pairs currently in the pair list (contacts and near neighbours).
+    pub fn pair_list_len(&self) -> usize {
+        self.list.pairs.len()
+    }
+
+    /// Heap bytes held by the engine's buffers (capacities, not lengths): particle state,
+    /// pair list with contact histories, per-pair loads, CSR list and neighbour-search
+    /// scratch. The struct itself and the material are not counted (a few hundred bytes).
+    pub fn memory_bytes(&self) -> usize {
+        self.particles.heap_bytes()
+            + self.list.heap_bytes()
+            + self.pipe.heap_bytes()
+            + self.tally.heap_bytes()
+    }
+
+    /// The energy ledger now (serial sum in a fixed order). Costs about as much as a step
+    /// (one JKR solve per contact): call it every ~100 steps rather than every step.
+    pub fn ledger(&self) -> EnergyLedger {
+        let c = &self.c;
+        let mut l = EnergyLedger::default();
+        for v in &self.particles.vel {
+            l.kinetic_translation_erg += 0.5 * c.m0_g * v.length_squared();
+        }
+        for w in &self.particles.omega {
+            l.kinetic_rotation_erg += 0.5 * c.i0_g_cm2 * w.length_squared();
+        }
+        let mut d = self.tally.folded_erg;
+        for (p, pd) in self.list.pairs.iter().zip(&self.list.dissipated) {
+            for (a, b) in d.iter_mut().zip(pd) {
+                *a += b;
+            }
+            if let Some(st) = p.contact() {
+                let r = separation(
+                    &self.particles.pos,
+                    self.pbox.side_cm,
+                    p.i as usize,
+                    p.j as usize,
+                    p.shift,
+                );
+                let dist = r.length();
+                let x = pair::normal_force(c, 2.0 * c.r0_cm - dist).a_over_a0;
+                l.stored_normal_erg += pair::normal_energy_erg(c, x);
+                let s = st.spring_energies(c, r / dist);
+                l.stored_sliding_erg += s.sliding_erg;
+                l.stored_rolling_erg += s.rolling_erg;
+                l.stored_twisting_erg += s.twisting_erg;
+            }
+        }
+        l.dissipated_rolling_erg = d[D_ROLL];
+        l.dissipated_sliding_erg = d[D_SLIDE];
+        l.dissipated_twisting_erg = d[D_TWIST];
+        l.dissipated_breaking_erg = d[D_BREAK];
+        l.dissipated_damping_erg = self.tally.damping_erg;
+        l.boundary_work_erg = self.tally.boundary_work_erg;
+        l
+    }
+
+    /// Virial pressure P = [sum m0 |v|^2 + sum_contacts r_ij . F_ij] / (3 V) (dyn cm^-2),
+    /// with r_ij = x_i - (x_j + n L) and F_ij the total contact force on i (JKR + sliding +
+    /// damping) (physics.md §3.2, option A: streaming velocity 0). `None` in open space.
+    pub fn virial_pressure_dyn_cm2(&self) -> Option<f64> {
+        if !self.pbox.periodic {
+            return None;
+        }
+        let mut kin = 0.0;
+        for v in &self.particles.vel {
+            kin += self.c.m0_g * v.length_squared();
+        }
+        let mut vir = 0.0;
+        for ((p, q), fd) in self
+            .list
+            .pairs
+            .iter()
+            .zip(&self.list.load)
+            .zip(&self.list.damping)
+        {
+            if p.in_contact {
+                let r_ij = -separation(
+                    &self.particles.pos,
+                    self.pbox.side_cm,
+                    p.i as usize,
+                    p.j as usize,
+                    p.shift,
+                );
+                vir += r_ij.dot(q.force_i + *fd);
+            }
+        }
+        Some((kin + vir) / (3.0 * self.pbox.side_cm.powi(3)))
+    }
+}

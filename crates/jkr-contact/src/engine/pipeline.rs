@@ -1,0 +1,324 @@
+//! The one-thread pipelined pass (pair pass and kicks interleaved per block of monomers)
+//! and its pair-load ring with the saved loads of breaking contacts and the far pairs. An
+//! optimisation only: the same arithmetic in the same order as the separate passes.
+
+use super::integrator::KickDrift;
+use super::kernel::{breaks_at, pair_ctx, update_pairs, PairBlock};
+use super::loads::pair_loads;
+use super::observe::vec_bytes;
+use super::pair_list::{Pair, PairLoad, MARKED};
+use super::periodic::separation;
+use super::Engine;
+
+/// Monomers per block of the one-thread pipelined step (`pipelined_pair_and_kick_pass`):
+/// a block's state and pair records (~1 MB) stay in L2 between its pairs and its kicks.
+pub(crate) const PIPELINE_MONOMERS: usize = 2048;
+/// The pipelined pass keeps the pair loads in a ring ([`ring_layout`]) from this many
+/// candidate pairs on (5 MB of loads, more than twice the 2 MiB L2 of the development
+/// machine): at 64 000-137 000 monomers (100 000-213 000 pairs) the ring took 0.90-0.95 of
+/// the time per step in most in-process comparisons (medians 0.99-1.07 in three of seven),
+/// though it costs 72 instructions per monomer-step more (1087 -> 1159: the marking and
+/// saving of the contacts that may break, the wrapped blocks); at 16 000
+/// (25 000 pairs, 2 MB) a ring bought nothing measurable (docs/performance.md, issue 8,
+/// seventh round).
+pub(crate) const RING_MIN_PAIRS: usize = 1 << 16;
+
+/// The pipelined pass's buffers: the load ring, the saved loads of contacts that may break,
+/// the far pairs, and the drift bound that decides which contacts are saved.
+#[derive(Debug)]
+pub(crate) struct Pipeline {
+    /// The pipelined pass's pair loads: pair p at `ring[p & (ring.len() - 1)]`, a power of
+    /// two of entries that covers all but the far pairs from their write to the kick of their
+    /// second monomer (`ring_layout`); empty below `ring_min_pairs` pairs or when it would
+    /// not be much smaller than the pair list, and the pass then writes `PairList::load`.
+    pub(crate) ring: Vec<PairLoad>,
+    /// Last loads of the contacts that may break in the coming step (`Pair::saved`), saved
+    /// by the pipelined pass (`saved_next`: the contacts it marks and those of monomers that
+    /// drift past the bound) and read by the next step's pass.
+    pub(crate) saved_loads: Vec<PairLoad>,
+    pub(crate) saved_next: Vec<PairLoad>,
+    /// Monomers of the current block whose drift exceeded `dx_bound2`.
+    pub(crate) over_bound: Vec<u32>,
+    /// Pairs to flag with their saved-load index.
+    pub(crate) to_flag: Vec<(u32, u32)>,
+    /// Bound on the squared drift |dx|^2 of any monomer in the coming pipelined pass.
+    pub(crate) dx_bound2: f64,
+    /// `dx_bound2` is this factor squared times the last step's largest |dx|^2: 2. Any value
+    /// gives the same results (a smaller one saves more contacts at the kicks, a larger one
+    /// marks more in the pass); a field so that tests can push either way.
+    pub(crate) drift_bound_factor: f64,
+    /// Pairs the ring does not cover (`ring_layout`): the pipelined pass copies their loads
+    /// to `PairList::load`, and their CSR entries carry the far bit.
+    pub(crate) far_pairs: Vec<u32>,
+    /// The smallest pair list that gets a ring ([`RING_MIN_PAIRS`]; a field so that tests
+    /// can give small systems one).
+    pub(crate) ring_min_pairs: usize,
+}
+
+impl Pipeline {
+    /// No ring yet (the first rebuild sizes it), no drift bound.
+    pub(crate) fn new() -> Self {
+        Self {
+            ring: Vec::new(),
+            saved_loads: Vec::new(),
+            saved_next: Vec::new(),
+            over_bound: Vec::new(),
+            to_flag: Vec::new(),
+            dx_bound2: f64::INFINITY,
+            drift_bound_factor: 2.0,
+            far_pairs: Vec::new(),
+            ring_min_pairs: RING_MIN_PAIRS,
+        }
+    }
+
+    /// Heap bytes of the buffers (capacities).
+    pub(crate) fn heap_bytes(&self) -> usize {
+        let Self {
+            ring,
+            saved_loads,
+            saved_next,
+            over_bound,
+            to_flag,
+            dx_bound2: _,
+            drift_bound_factor: _,
+            far_pairs,
+            ring_min_pairs: _,
+        } = self;
+        vec_bytes(ring)
+            + vec_bytes(saved_loads)
+            + vec_bytes(saved_next)
+            + vec_bytes(over_bound)
+            + vec_bytes(to_flag)
+            + vec_bytes(far_pairs)
+    }
+}
+
+impl Engine {
+    /// One thread, open box, no damping: the pair pass and the fused kicks of
+    /// [`Self::fused_kick_pass`] interleaved block by block of monomers, so that each block's
+    /// monomer state and fresh pair loads are still in cache when its kicks run. After the
+    /// pairs with i < b1 (pairs are sorted by i, and i < j) every monomer below b1 has all its
+    /// pair loads, and no later pair reads a monomer below b1: kicking [b0, b1) then is the
+    /// same arithmetic in the same order as the two separate passes (bit-identical).
+    ///
+    /// The pair loads are needed only until both monomers are kicked, so they go to a ring
+    /// that stays in cache (`ring`, sized at the rebuild) instead of the whole `pair_load`
+    /// array, which on large systems streams from memory twice per step (docs/performance.md,
+    /// issue 8, seventh round). The one thing a pass reads from the last step's loads is the
+    /// break correction of a contact that breaks (it applies the last loads as an impulse), so
+    /// the loads of every contact that may break in the coming step are saved
+    /// (`saved_next`, `Pair::saved`): a contact at distance d moves apart by at most
+    /// |dx_i| + |dx_j| over the coming drift, so with a bound B on |dx| (`dx_bound2`, twice the
+    /// largest drift of the step before) the pass marks the contacts beyond
+    /// 2 r0 + delta_c - 2 B, and the kicks save every contact of a monomer whose drift exceeds
+    /// B after all (both while the ring still holds their loads).
+    ///
+    /// `next`: the next step's kick parameters, or `None` in the last step of `run`, which
+    /// stores the sums for the next call's first half kick instead (the same arithmetic as
+    /// [`Self::second_half_pass`]) and writes the whole `pair_load` array (what any next
+    /// pass reads). Returns the next step's largest squared displacement (0 without `next`).
+    pub(crate) fn pipelined_pair_and_kick_pass(
+        &mut self,
+        p: &KickDrift,
+        next: Option<&KickDrift>,
+    ) -> f64 {
+        debug_assert!(!p.damping && !next.is_some_and(|q| q.damping) && !self.pbox.periodic);
+        std::mem::swap(&mut self.pipe.saved_loads, &mut self.pipe.saved_next);
+        self.pipe.saved_next.clear();
+        let n = self.particles.pos.len();
+        let dt = self.config.dt_s;
+        let ring = next.is_some() && !self.pipe.ring.is_empty();
+        let mask = if ring {
+            self.pipe.ring.len() - 1
+        } else {
+            usize::MAX
+        };
+        // Marking distance and the drift bound (squared), each with a relative 1e-9 for the
+        // rounding of positions and distances (~1e-16 relative).
+        let bound2 = self.pipe.dx_bound2 * (1.0 + 1e-9);
+        let mark_d = if ring {
+            (2.0 * self.c.r0_cm + self.c.delta_c_cm) * (1.0 - 1e-9) - 2.0 * bound2.sqrt()
+        } else {
+            f64::INFINITY
+        };
+        let mut blk = PairBlock::new();
+        let mut c0 = 0usize;
+        let mut far = 0usize;
+        let mut m = 0.0f64;
+        let mut dx_max2 = 0.0f64;
+        for b0 in (0..n).step_by(PIPELINE_MONOMERS) {
+            let b1 = (b0 + PIPELINE_MONOMERS).min(n);
+            let c1 = c0 + self.list.pairs[c0..].partition_point(|q| (q.i as usize) < b1);
+            let ctx = pair_ctx!(self, dt, &self.pipe.saved_loads, mark_d);
+            let (pairs, damps, diss) = (
+                &mut self.list.pairs[c0..c1],
+                &mut self.list.damping[c0..c1],
+                &mut self.list.dissipated[c0..c1],
+            );
+            if ring {
+                // [c0, c1) is at most one ring long (ring_layout): one wrap at most.
+                let s0 = c0 & mask;
+                let first = (c1 - c0).min(self.pipe.ring.len() - s0);
+                let (pa, pb) = pairs.split_at_mut(first);
+                let (da, db) = damps.split_at_mut(first);
+                let (xa, xb) = diss.split_at_mut(first);
+                let (wrapped, tail) = self.pipe.ring.split_at_mut(s0);
+                update_pairs(&ctx, &mut blk, ((pa, &mut tail[..first]), (da, xa)));
+                let rest = pb.len();
+                update_pairs(&ctx, &mut blk, ((pb, &mut wrapped[..rest]), (db, xb)));
+                // The pairs the ring does not cover are read from the whole array.
+                while let Some(&q) = self.pipe.far_pairs.get(far).filter(|&&q| (q as usize) < c1) {
+                    self.list.load[q as usize] = self.pipe.ring[q as usize & mask];
+                    far += 1;
+                }
+                // The marked contacts' loads, before a later block reuses their entries.
+                for (k, q) in (c0..c1).zip(&mut self.list.pairs[c0..c1]) {
+                    if q.saved == MARKED {
+                        self.pipe.saved_next.push(self.pipe.ring[k & mask]);
+                        q.saved = self.pipe.saved_next.len() as u32;
+                    }
+                }
+            } else {
+                let chunk = ((pairs, &mut self.list.load[c0..c1]), (damps, diss));
+                update_pairs(&ctx, &mut blk, chunk);
+            }
+            let mut sums = pair_loads!(self);
+            if ring {
+                (sums.load, sums.mask) = (&self.pipe.ring, mask);
+            }
+            self.pipe.over_bound.clear();
+            for k in b0..b1 {
+                let (sum, imp, ang) = if ring {
+                    sums.monomer_sum::<false, true>(k)
+                } else {
+                    sums.monomer_sum::<false, false>(k)
+                };
+                let (v, w, a) = (
+                    &mut self.particles.vel[k],
+                    &mut self.particles.omega[k],
+                    &mut self.particles.aux[k],
+                );
+                p.second_half(v, w, &sum, imp, ang, a);
+                if let Some(next) = next {
+                    let s = &mut self.particles.scratch[k];
+                    next.first_half(&mut self.particles.pos[k], v, w, &sum, s, a);
+                    m = m.max(s.disp.length_squared());
+                    if ring {
+                        let dx2 = (dt * *v).length_squared();
+                        dx_max2 = dx_max2.max(dx2);
+                        if dx2 > bound2 {
+                            self.pipe.over_bound.push(k as u32);
+                        }
+                    }
+                } else {
+                    self.particles.load[k] = sum;
+                }
+            }
+            // Monomers that drifted more than the bound: all their contacts (the ring still
+            // holds the loads of every pair of a monomer of this block).
+            for &k in &self.pipe.over_bound {
+                let k = k as usize;
+                for &e in &sums.csr[sums.csr_start[k] as usize..sums.csr_start[k + 1] as usize] {
+                    let q = &sums.pairs[(e >> 2) as usize];
+                    if q.in_contact && q.saved == 0 {
+                        self.pipe.saved_next.push(*sums.load_of(e));
+                        self.pipe
+                            .to_flag
+                            .push(((e >> 2), self.pipe.saved_next.len() as u32));
+                    }
+                }
+            }
+            for &(q, idx) in &self.pipe.to_flag {
+                self.list.pairs[q as usize].saved = idx;
+            }
+            self.pipe.to_flag.clear();
+            c0 = c1;
+        }
+        // The next step's bound: a multiple (2) of this step's largest drift.
+        self.pipe.dx_bound2 = self.pipe.drift_bound_factor.powi(2) * dx_max2;
+        m
+    }
+
+    /// Before a pipelined pass with the ring whose pass before did not use it (the first of a
+    /// run, or the first after the ring appeared at a rebuild): finds the contacts that break
+    /// in the coming pass (the positions are those of its step) and saves their last loads
+    /// from `pair_load`, which every pass without the ring writes whole.
+    pub(crate) fn save_breaking_loads(&mut self) {
+        let two_r0 = 2.0 * self.c.r0_cm;
+        // The drift bound of the coming pass: a multiple (2) of the largest drift into this
+        // step.
+        let dt = self.config.dt_s;
+        let v_max2 = self
+            .particles
+            .vel
+            .iter()
+            .map(|v| v.length_squared())
+            .fold(0.0, f64::max);
+        self.pipe.dx_bound2 = self.pipe.drift_bound_factor.powi(2) * dt * dt * v_max2;
+        self.pipe.saved_next.clear();
+        for (q, l) in self.list.pairs.iter_mut().zip(&self.list.load) {
+            q.saved = 0;
+            if q.in_contact
+                && breaks_at(
+                    &self.c,
+                    two_r0,
+                    separation(
+                        &self.particles.pos,
+                        self.pbox.side_cm,
+                        q.i as usize,
+                        q.j as usize,
+                        q.shift,
+                    ),
+                )
+            {
+                self.pipe.saved_next.push(*l);
+                q.saved = self.pipe.saved_next.len() as u32;
+            }
+        }
+    }
+}
+
+/// The pipelined pass's load ring: its length R (a power of two; 0 for none) and the "far"
+/// pairs, which it does not cover, in pair order. Pair p is written with the pairs of the
+/// block of its monomer i and read by the kicks of that block and of the block of j
+/// (`PIPELINE_MONOMERS` monomers each); p + R is written with its own i's block, so the ring
+/// covers p if R >= span(p) = (first pair of the block after j's) - p. The monomer numbering
+/// keeps contact partners close (aggregate-gen numbers them in reverse Cuthill-McKee order),
+/// but a candidate pair of the pair list need not be a contact, and a few are far apart in
+/// index: R is the smallest power of two that covers all but 1/64 of the pairs (and at least
+/// one block's pairs), the others keep their loads in `pair_load` as well. No ring when R
+/// would be more than half the pair list.
+pub(crate) fn ring_layout(pairs: &[Pair], n: usize) -> (usize, Vec<u32>) {
+    let blocks = n.div_ceil(PIPELINE_MONOMERS);
+    // Block starts in pair index (pairs are sorted by i).
+    let mut start = vec![pairs.len(); blocks + 1];
+    for (k, q) in pairs.iter().enumerate().rev() {
+        start[q.i as usize / PIPELINE_MONOMERS] = k;
+    }
+    for b in (0..blocks).rev() {
+        start[b] = start[b].min(start[b + 1]);
+    }
+    let span = |k: usize, q: &Pair| start[q.j as usize / PIPELINE_MONOMERS + 1] - k;
+    // Spans by power of two: count[b] = pairs with span in (2^(b-1), 2^b].
+    let mut count = [0usize; 65];
+    for (k, q) in pairs.iter().enumerate() {
+        count[span(k, q).next_power_of_two().trailing_zeros() as usize] += 1;
+    }
+    let block_max = start.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+    let mut r = block_max.next_power_of_two();
+    let mut uncovered: usize = count[r.trailing_zeros() as usize + 1..].iter().sum();
+    while uncovered * 64 > pairs.len() {
+        r *= 2;
+        uncovered -= count[r.trailing_zeros() as usize];
+    }
+    if 2 * r > pairs.len() {
+        return (0, Vec::new());
+    }
+    let far = pairs
+        .iter()
+        .enumerate()
+        .filter(|&(k, q)| span(k, q) > r)
+        .map(|(k, _)| k as u32)
+        .collect();
+    (r, far)
+}
