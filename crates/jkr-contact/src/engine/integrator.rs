@@ -10,7 +10,7 @@ use super::particles::{Load, Scratch, StepAux};
 /// their Taylor series, exact to rounding below |phi|/2 = 1e-3 (first omitted terms
 /// ~h^8/9! < 1e-29); larger angles use sin/cos.
 #[inline(always)]
-pub(crate) fn rotation_quat(phi: DVec3) -> DQuat {
+fn rotation_quat(phi: DVec3) -> DQuat {
     let h2 = 0.25 * phi.length_squared();
     if h2 < 1e-6 {
         // Reciprocal constants: the terms they scale are below 1e-6 of the result.

@@ -12,7 +12,7 @@ use crate::pair::{self, ContactState};
 use crate::MaterialConstants;
 
 /// Pairs per block of the staged pair update (`update_pair_block`); divides `PAIR_CHUNK`.
-pub(crate) const PAIR_BLOCK: usize = 8;
+const PAIR_BLOCK: usize = 8;
 /// Channels of the per-pair dissipation accumulators.
 pub(crate) const D_ROLL: usize = 0;
 pub(crate) const D_SLIDE: usize = 1;
@@ -93,18 +93,18 @@ pub(crate) fn update_pairs(
 /// Working arrays of [`update_pair_block`], one set per chunk of the pair pass and reused by
 /// its blocks (initialising them for every block cost ~35 instructions per monomer-step).
 pub(crate) struct PairBlock {
-    pub(crate) r: [DVec3; PAIR_BLOCK],
-    pub(crate) d2: [f64; PAIR_BLOCK],
-    pub(crate) rot: [(DQuat, DQuat); PAIR_BLOCK],
-    pub(crate) pointers: [(DVec3, DVec3); PAIR_BLOCK],
-    pub(crate) dw: [DVec3; PAIR_BLOCK],
-    pub(crate) d: [f64; PAIR_BLOCK],
-    pub(crate) inv_d: [f64; PAIR_BLOCK],
-    pub(crate) live: [bool; PAIR_BLOCK],
-    pub(crate) e: [DVec3; PAIR_BLOCK],
-    pub(crate) dn: [f64; PAIR_BLOCK],
-    pub(crate) parts: [pair::SpringParts; PAIR_BLOCK],
-    pub(crate) y: [f64; PAIR_BLOCK],
+    r: [DVec3; PAIR_BLOCK],
+    d2: [f64; PAIR_BLOCK],
+    rot: [(DQuat, DQuat); PAIR_BLOCK],
+    pointers: [(DVec3, DVec3); PAIR_BLOCK],
+    dw: [DVec3; PAIR_BLOCK],
+    d: [f64; PAIR_BLOCK],
+    inv_d: [f64; PAIR_BLOCK],
+    live: [bool; PAIR_BLOCK],
+    e: [DVec3; PAIR_BLOCK],
+    dn: [f64; PAIR_BLOCK],
+    parts: [pair::SpringParts; PAIR_BLOCK],
+    y: [f64; PAIR_BLOCK],
 }
 
 impl PairBlock {
@@ -137,7 +137,7 @@ impl PairBlock {
 /// (square root and division of the distance, the two quaternion rotations, the a(delta)
 /// polynomial and Newton divisions) and the cache misses of the far monomer are independent
 /// across the block, so they overlap in the out-of-order core, and the branch-free stages
-/// vectorise (docs/performance.md, issue 8 third round).
+/// vectorise (docs/performance.md).
 ///
 /// Make/break timing correction. The JKR force jumps at creation (0 -> -8/9 F_c) and at
 /// breaking (-5/9 F_c -> 0). Velocity Verlet applies a force for half a step on either side
@@ -148,7 +148,7 @@ impl PairBlock {
 /// for tau = delta/u of the step at creation and for tau = dt + (delta + delta_c)/u_sep at
 /// breaking, so an extra impulse F (tau - dt/2) is added in the second half kick.
 #[inline(always)]
-pub(crate) fn update_pair_block(
+fn update_pair_block(
     ctx: &PairCtx,
     blk: &mut PairBlock,
     qs: &mut [Pair],
@@ -290,7 +290,7 @@ pub(crate) fn update_pair_block(
 /// creation-time correction (see `update_pair_block`).
 #[cold]
 #[inline(never)]
-pub(crate) fn make_contact(
+fn make_contact(
     ctx: &PairCtx,
     q: &mut Pair,
     r: DVec3,
@@ -322,7 +322,7 @@ pub(crate) fn make_contact(
 /// correction from the last loads `*out` (see `update_pair_block`).
 #[cold]
 #[inline(never)]
-pub(crate) fn break_contact(
+fn break_contact(
     ctx: &PairCtx,
     q: &mut Pair,
     e: DVec3,
@@ -355,10 +355,10 @@ pub(crate) fn break_contact(
 }
 
 /// The break test of a contact at centre distance `d_cm` (`two_r0` = 2 r0): delta < -delta_c
-/// (physics.md §1.2). One function for the pair pass and for [`Engine::save_breaking_loads`],
+/// (physics.md §1.2). One function for the pair pass and for [`super::Engine::save_breaking_loads`],
 /// which must find exactly the contacts the coming pass breaks.
 #[inline(always)]
-pub(crate) fn breaks_at_distance(c: &MaterialConstants, two_r0: f64, d_cm: f64) -> bool {
+fn breaks_at_distance(c: &MaterialConstants, two_r0: f64, d_cm: f64) -> bool {
     two_r0 - d_cm < -c.delta_c_cm
 }
 
@@ -398,7 +398,7 @@ pub(crate) fn evaluate(
 
 /// [`evaluate`] with the JKR normal force `f_n_dyn` (> 0 repulsive) already known.
 #[inline(always)]
-pub(crate) fn contact_loads(
+fn contact_loads(
     c: &MaterialConstants,
     st: &ContactState,
     e: DVec3,

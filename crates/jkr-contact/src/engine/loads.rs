@@ -19,13 +19,13 @@ pub(crate) struct PairLoads<'a> {
     pub(crate) csr: &'a [u32],
     pub(crate) mask: usize,
     pub(crate) load: &'a [PairLoad],
-    /// Where the pairs with the far bit in their CSR entry keep their loads: `pair_load`.
+    /// Where the pairs with the far bit in their CSR entry keep their loads: `PairList::load`.
     pub(crate) far: &'a [PairLoad],
     pub(crate) damping: &'a [DVec3],
     pub(crate) pairs: &'a [Pair],
 }
 
-/// The [`PairLoads`] of engine `$e` (a macro for the same reason as [`pair_ctx!`]).
+/// The [`PairLoads`] of engine `$e` (a macro for the same reason as [`super::kernel::pair_ctx!`]).
 macro_rules! pair_loads {
     ($e:expr) => {
         $crate::engine::loads::PairLoads {

@@ -18,6 +18,13 @@
 //! Step loop without allocation except in a pair-list rebuild, which happens only when some
 //! monomer moved more than half the skin since the last build (the rebuild's merge and search
 //! buffers are released afterwards, halving the memory held between rebuilds).
+//!
+//! Layout: one [`Engine`] of sub-structs (state), its `impl` blocks spread over phase files
+//! (algorithms): `setup` (construction, validation), `pair_list` (pair records, rebuild, CSR
+//! index; `neighbors` finds the candidates), `kernel` (the pair pass's per-pair work),
+//! `loads` (per-monomer sums), `integrator` (half kicks), `step` (the passes of a step),
+//! `pipeline` (the one-thread pipelined pass and its load ring), `periodic` (the box),
+//! `observe` (accessors, ledger, virial), `parallel` (threading, no physics).
 
 mod config;
 mod integrator;
@@ -55,7 +62,8 @@ use pipeline::Pipeline;
 pub struct Engine {
     material: Material,
     c: MaterialConstants,
-    /// The configuration as given (its boundary is the initial one, see [`Engine::config`]).
+    /// The configuration: k_n kept current by `set_k_n`, the boundary the initial one (the
+    /// current side is in `pbox`, see [`Engine::config`]).
     config: EngineConfig,
     /// Damping coefficient k_n m0 / t_c (g/s), 0 without damping (physics.md §2).
     damping_g_s: f64,

@@ -55,8 +55,6 @@ pub(crate) struct Counters {
 }
 
 impl Engine {
-    // ------------------------------------------------------------------ access
-
     /// Monomer positions (cm); periodic positions lie in [0, L).
     pub fn positions(&self) -> &[DVec3] {
         &self.particles.pos

@@ -28,7 +28,7 @@ pub(crate) struct Pair {
     /// side (`set_box_side`, whose per-monomer wrap is an i8 too) can carry more.
     pub(crate) shift: [i8; 3],
     pub(crate) in_contact: bool,
-    /// 1 + the index in `Engine::saved_loads` of this contact's last loads when the
+    /// 1 + the index in `Pipeline::saved_loads` of this contact's last loads when the
     /// pipelined pass found that it may break in the coming step (its break correction reads
     /// them, and the pipelined pass keeps the pair loads only in a ring), `MARKED` between
     /// the pass that marks it and the saving, 0 otherwise. Read only by the pipelined pass,
@@ -93,7 +93,7 @@ impl Pair {
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct PairLoad {
     /// Conservative force on i (JKR normal + sliding); j gets its negative. (The damping
-    /// force on i is in the parallel `Engine::pair_damping`, untouched when k_n = 0.)
+    /// force on i is in the parallel `PairList::damping`, untouched when k_n = 0.)
     pub(crate) force_i: DVec3,
     pub(crate) torque_i: DVec3,
     pub(crate) torque_j: DVec3,

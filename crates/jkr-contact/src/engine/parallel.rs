@@ -56,12 +56,12 @@ impl<A: Split, B: Split> Split for (A, B) {
 
 /// How long the first half of a split waits for its stolen second half by spinning before
 /// it blocks in rayon (a stalled or descheduled thief on a busy machine).
-pub(crate) const SPIN_LIMIT: std::time::Duration = std::time::Duration::from_micros(500);
+const SPIN_LIMIT: std::time::Duration = std::time::Duration::from_micros(500);
 
 /// Waits until `done` spinning (with `help`, running pending rayon jobs meanwhile: the
 /// stolen pieces of a halving) and yielding to the OS now and then, for at most
 /// [`SPIN_LIMIT`]; then returns, and the caller's join blocks as usual.
-pub(crate) fn wait_awake(done: &AtomicBool, help: bool) {
+fn wait_awake(done: &AtomicBool, help: bool) {
     let t0 = std::time::Instant::now();
     let mut idle = 0u32;
     while !done.load(Ordering::Acquire) {
@@ -116,24 +116,24 @@ where
 }
 
 /// What is left of a two-ended pass: its first item's index, its length and its data.
-pub(crate) struct Ends<S> {
-    pub(crate) rest: std::sync::Mutex<Option<(usize, usize, S)>>,
+struct Ends<S> {
+    rest: std::sync::Mutex<Option<(usize, usize, S)>>,
     /// Pieces are multiples of this many items.
-    pub(crate) quantum: usize,
+    quantum: usize,
 }
 
 impl<S: Split> Ends<S> {
     /// The size of the next piece when `left` items are left: an eighth of them (guided
     /// self-scheduling), between 1 and 16 quanta.
     #[inline]
-    pub(crate) fn piece_len(&self, left: usize) -> usize {
+    fn piece_len(&self, left: usize) -> usize {
         (left / 8 / self.quantum).clamp(1, 16) * self.quantum
     }
 
     /// The next piece from the front (`back` false) or the back, with its offset; `None`
     /// when the pass is done.
     #[inline]
-    pub(crate) fn take(&self, back: bool) -> Option<(usize, S)> {
+    fn take(&self, back: bool) -> Option<(usize, S)> {
         let mut rest = self.rest.lock().unwrap_or_else(|e| e.into_inner());
         let (off, len, data) = rest.take()?;
         let k = self.piece_len(len);
@@ -155,15 +155,12 @@ impl<S: Split> Ends<S> {
 /// [`par_pieces`] on two threads: the calling thread takes pieces from the front of the
 /// pass and the other from the back until they meet. Each thread keeps one contiguous range,
 /// so pass after pass the same monomers and pairs stay in its core's cache, as with halves
-/// (self-scheduling from one end, pieces alternating between the threads, ran at 1.6-1.9e7
-/// monomer-steps/s on the 16k benchmark where the halving ran at ~2.3e7);
-/// the meeting point follows the threads' speed, and the pieces shrink as the pass runs out
-/// (an eighth of what is left, a quarter to four times `chunk`), so a pass costs a few
-/// dozen uncontended locks and ends with at most a small piece of waiting. Against the
-/// halving cut into one-chunk pieces (the engine before this scheme) the median 10-step call
-/// was ~3 % shorter on the development VM (in-process random alternation;
-/// docs/performance.md, issue 8 fifth round).
-pub(crate) fn two_ended<S, R>(
+/// (alternating pieces from one end lose that cache); the meeting point follows the
+/// threads' speed, and the pieces shrink as the pass runs out (an eighth of what is left, a
+/// quarter to four times `chunk`), so a pass costs a few dozen uncontended locks and ends
+/// with at most a small piece of waiting: ~3 % faster than halving into one-chunk pieces
+/// (docs/performance.md).
+fn two_ended<S, R>(
     data: S,
     len: usize,
     chunk: usize,
@@ -225,7 +222,7 @@ where
 /// sleep: waking a sleeping thread costs 40-100 us on the development VM, at every end of a
 /// parallel pass.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn pieces_rec<S, R>(
+fn pieces_rec<S, R>(
     data: S,
     offset: usize,
     chunks: usize,

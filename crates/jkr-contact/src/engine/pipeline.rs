@@ -12,16 +12,12 @@ use super::Engine;
 
 /// Monomers per block of the one-thread pipelined step (`pipelined_pair_and_kick_pass`):
 /// a block's state and pair records (~1 MB) stay in L2 between its pairs and its kicks.
-pub(crate) const PIPELINE_MONOMERS: usize = 2048;
+const PIPELINE_MONOMERS: usize = 2048;
 /// The pipelined pass keeps the pair loads in a ring ([`ring_layout`]) from this many
-/// candidate pairs on (5 MB of loads, more than twice the 2 MiB L2 of the development
-/// machine): at 64 000-137 000 monomers (100 000-213 000 pairs) the ring took 0.90-0.95 of
-/// the time per step in most in-process comparisons (medians 0.99-1.07 in three of seven),
-/// though it costs 72 instructions per monomer-step more (1087 -> 1159: the marking and
-/// saving of the contacts that may break, the wrapped blocks); at 16 000
-/// (25 000 pairs, 2 MB) a ring bought nothing measurable (docs/performance.md, issue 8,
-/// seventh round).
-pub(crate) const RING_MIN_PAIRS: usize = 1 << 16;
+/// candidate pairs on (5 MB of loads, more than twice a 2 MiB L2): 0.90-0.95 of the time
+/// per step at 64k-137k monomers for 72 more instructions per monomer-step, nothing
+/// measurable at 16k (docs/performance.md).
+const RING_MIN_PAIRS: usize = 1 << 16;
 
 /// The pipelined pass's buffers: the load ring, the saved loads of contacts that may break,
 /// the far pairs, and the drift bound that decides which contacts are saved.
@@ -102,9 +98,8 @@ impl Engine {
     /// same arithmetic in the same order as the two separate passes (bit-identical).
     ///
     /// The pair loads are needed only until both monomers are kicked, so they go to a ring
-    /// that stays in cache (`ring`, sized at the rebuild) instead of the whole `pair_load`
-    /// array, which on large systems streams from memory twice per step (docs/performance.md,
-    /// issue 8, seventh round). The one thing a pass reads from the last step's loads is the
+    /// that stays in cache (`ring`, sized at the rebuild) instead of the whole `PairList::load`
+    /// array, which on large systems streams from memory twice per step (docs/performance.md). The one thing a pass reads from the last step's loads is the
     /// break correction of a contact that breaks (it applies the last loads as an impulse), so
     /// the loads of every contact that may break in the coming step are saved
     /// (`saved_next`, `Pair::saved`): a contact at distance d moves apart by at most
@@ -115,7 +110,7 @@ impl Engine {
     ///
     /// `next`: the next step's kick parameters, or `None` in the last step of `run`, which
     /// stores the sums for the next call's first half kick instead (the same arithmetic as
-    /// [`Self::second_half_pass`]) and writes the whole `pair_load` array (what any next
+    /// [`Self::second_half_pass`]) and writes the whole `PairList::load` array (what any next
     /// pass reads). Returns the next step's largest squared displacement (0 without `next`).
     pub(crate) fn pipelined_pair_and_kick_pass(
         &mut self,
@@ -242,7 +237,7 @@ impl Engine {
     /// Before a pipelined pass with the ring whose pass before did not use it (the first of a
     /// run, or the first after the ring appeared at a rebuild): finds the contacts that break
     /// in the coming pass (the positions are those of its step) and saves their last loads
-    /// from `pair_load`, which every pass without the ring writes whole.
+    /// from `PairList::load`, which every pass without the ring writes whole.
     pub(crate) fn save_breaking_loads(&mut self) {
         let two_r0 = 2.0 * self.c.r0_cm;
         // The drift bound of the coming pass: a multiple (2) of the largest drift into this
@@ -286,7 +281,7 @@ impl Engine {
 /// keeps contact partners close (aggregate-gen numbers them in reverse Cuthill-McKee order),
 /// but a candidate pair of the pair list need not be a contact, and a few are far apart in
 /// index: R is the smallest power of two that covers all but 1/64 of the pairs (and at least
-/// one block's pairs), the others keep their loads in `pair_load` as well. No ring when R
+/// one block's pairs), the others keep their loads in `PairList::load` as well. No ring when R
 /// would be more than half the pair list.
 pub(crate) fn ring_layout(pairs: &[Pair], n: usize) -> (usize, Vec<u32>) {
     let blocks = n.div_ceil(PIPELINE_MONOMERS);

@@ -18,7 +18,7 @@ use crate::pair::{self, ContactState};
 use crate::Material;
 
 /// Skin of the pair list in units of r0 (at least 4 delta_c, see `Engine::new`).
-pub(crate) const SKIN_OVER_R0: f64 = 0.1;
+const SKIN_OVER_R0: f64 = 0.1;
 
 impl Engine {
     /// Builds an engine for identical monomers of `material`.
@@ -313,7 +313,7 @@ impl Engine {
     }
 }
 
-pub(crate) fn check_k_n(k_n: f64) -> Result<(), EngineError> {
+fn check_k_n(k_n: f64) -> Result<(), EngineError> {
     if !(k_n.is_finite() && k_n >= 0.0) {
         return Err(EngineError::DampingCoefficient { k_n });
     }

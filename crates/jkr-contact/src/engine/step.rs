@@ -12,7 +12,7 @@ use super::particles::{Load, Scratch, StepAux};
 use super::Engine;
 
 /// Monomers per task of the per-monomer passes.
-pub(crate) const MONOMER_CHUNK: usize = 512;
+const MONOMER_CHUNK: usize = 512;
 /// Pairs per task of the pair pass.
 pub(crate) const PAIR_CHUNK: usize = 256;
 
@@ -39,8 +39,6 @@ pub(crate) type SecondHalfChunk<'a> = (
 );
 
 impl Engine {
-    // ------------------------------------------------------------------ stepping
-
     /// Advances by one time step (velocity Verlet for translation and rotation).
     pub fn step(&mut self) {
         let (p, side_old) = self.kick_params();
