@@ -355,8 +355,9 @@ fn break_contact(
 }
 
 /// The break test of a contact at centre distance `d_cm` (`two_r0` = 2 r0): delta < -delta_c
-/// (physics.md §1.2). One function for the pair pass and for [`super::Engine::save_breaking_loads`],
-/// which must find exactly the contacts the coming pass breaks.
+/// (physics.md §1.2). One function for the pair pass and for
+/// [`super::Engine::save_breaking_loads`], which must find exactly the contacts the coming
+/// pass breaks.
 #[inline(always)]
 fn breaks_at_distance(c: &MaterialConstants, two_r0: f64, d_cm: f64) -> bool {
     two_r0 - d_cm < -c.delta_c_cm

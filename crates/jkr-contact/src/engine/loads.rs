@@ -25,7 +25,8 @@ pub(crate) struct PairLoads<'a> {
     pub(crate) pairs: &'a [Pair],
 }
 
-/// The [`PairLoads`] of engine `$e` (a macro for the same reason as [`super::kernel::pair_ctx!`]).
+/// The [`PairLoads`] of engine `$e` (a macro for the same reason as
+/// [`super::kernel::pair_ctx!`]).
 macro_rules! pair_loads {
     ($e:expr) => {
         $crate::engine::loads::PairLoads {

@@ -98,8 +98,9 @@ impl Engine {
     /// same arithmetic in the same order as the two separate passes (bit-identical).
     ///
     /// The pair loads are needed only until both monomers are kicked, so they go to a ring
-    /// that stays in cache (`ring`, sized at the rebuild) instead of the whole `PairList::load`
-    /// array, which on large systems streams from memory twice per step (docs/performance.md). The one thing a pass reads from the last step's loads is the
+    /// that stays in cache (`ring`, sized at the rebuild) instead of the whole
+    /// `PairList::load` array, which on large systems streams from memory twice per step
+    /// (docs/performance.md). The one thing a pass reads from the last step's loads is the
     /// break correction of a contact that breaks (it applies the last loads as an impulse), so
     /// the loads of every contact that may break in the coming step are saved
     /// (`saved_next`, `Pair::saved`): a contact at distance d moves apart by at most

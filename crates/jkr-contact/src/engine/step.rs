@@ -14,10 +14,10 @@ use super::Engine;
 /// Monomers per task of the per-monomer passes.
 const MONOMER_CHUNK: usize = 512;
 /// Pairs per task of the pair pass.
-pub(crate) const PAIR_CHUNK: usize = 256;
+const PAIR_CHUNK: usize = 256;
 
 /// The zipped per-monomer chunks of the first half kick.
-pub(crate) type FirstHalfChunk<'a> = (
+type FirstHalfChunk<'a> = (
     (&'a mut [DVec3], &'a mut [DVec3]),
     (
         (&'a mut [DVec3], &'a [Load]),
@@ -27,13 +27,14 @@ pub(crate) type FirstHalfChunk<'a> = (
 
 /// The zipped per-monomer slices of the second half kick fused with the next step's first
 /// half kick.
-pub(crate) type FusedChunk<'a> = (
+type FusedChunk<'a> = (
     (&'a mut [DVec3], &'a mut [DVec3]),
     (&'a mut [DVec3], (&'a mut [Scratch], &'a mut [StepAux])),
 );
+
 /// The zipped per-monomer chunks (with their chunk index) of the fused accumulation and
 /// second half kick.
-pub(crate) type SecondHalfChunk<'a> = (
+type SecondHalfChunk<'a> = (
     (&'a mut [DVec3], &'a mut [DVec3]),
     (&'a mut [Load], &'a mut [StepAux]),
 );
