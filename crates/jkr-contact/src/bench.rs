@@ -1,92 +1,19 @@
 //! Engine throughput benchmark on a loosely connected random aggregate (`jkr-contact bench`).
 
-use std::collections::HashMap;
 use std::time::Instant;
 
 use glam::DVec3;
+use jkr_contact::engine::{Boundary, Engine, EngineConfig, EngineError, StateFile};
+use jkr_contact::synthetic::random_aggregate;
+use jkr_contact::Material;
 use rand::seq::SliceRandom;
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
 
-use crate::engine::{Boundary, Engine, EngineConfig, EngineError};
-use crate::Material;
-
-/// A seeded random particle-cluster aggregate: each new monomer is attached at the equilibrium
-/// distance 2 r0 - delta_0 to a parent, mostly the previous monomer (a random walk) and with
-/// probability `branch_probability` a random earlier one (branches). Candidates overlapping any
-/// other monomer deeper than delta = 0 are redrawn, so the contact graph is a tree plus a few
-/// accidental touches. Monomers get random velocities of rms `v_rms_cm_s` per component.
-pub fn random_aggregate(
-    material: &Material,
-    n: usize,
-    seed: u64,
-    branch_probability: f64,
-    v_rms_cm_s: f64,
-) -> Result<(Vec<DVec3>, Vec<DVec3>), EngineError> {
-    let c = material.constants()?;
-    let mut rng = Pcg64::seed_from_u64(seed);
-    let bond = 2.0 * c.r0_cm - c.delta_0_cm;
-    let cell = 2.0 * c.r0_cm;
-    let key = |p: DVec3| {
-        let q = (p / cell).floor();
-        (q.x as i64, q.y as i64, q.z as i64)
-    };
-    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
-    let mut pos: Vec<DVec3> = Vec::with_capacity(n);
-    if n > 0 {
-        pos.push(DVec3::ZERO);
-        grid.entry(key(DVec3::ZERO)).or_default().push(0);
-    }
-    while pos.len() < n {
-        let parent = if rng.random::<f64>() < branch_probability {
-            rng.random_range(0..pos.len())
-        } else {
-            pos.len() - 1
-        };
-        for _ in 0..64 {
-            let z: f64 = rng.random_range(-1.0..1.0);
-            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            let s = (1.0 - z * z).sqrt();
-            let cand = pos[parent] + bond * DVec3::new(s * phi.cos(), s * phi.sin(), z);
-            let (kx, ky, kz) = key(cand);
-            let mut ok = true;
-            'search: for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
-                            for &m in list {
-                                if m != parent && (pos[m] - cand).length() < 2.0 * c.r0_cm {
-                                    ok = false;
-                                    break 'search;
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            if ok {
-                grid.entry(key(cand)).or_default().push(pos.len());
-                pos.push(cand);
-                break;
-            }
-        }
-    }
-    let vel = (0..n)
-        .map(|_| {
-            let g = |rng: &mut Pcg64| {
-                // Sum of 3 uniforms: roughly normal, unit variance.
-                (rng.random::<f64>() + rng.random::<f64>() + rng.random::<f64>() - 1.5) * 2.0
-            };
-            DVec3::new(g(&mut rng), g(&mut rng), g(&mut rng)) * v_rms_cm_s
-        })
-        .collect();
-    Ok((pos, vel))
-}
-
 /// One thread count's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BenchRun {
+pub(crate) struct BenchRun {
     /// rayon threads.
     pub threads: usize,
     /// Steps timed.
@@ -121,7 +48,7 @@ pub struct BenchRun {
 }
 
 /// The median of `v` (NaN if empty); sorts `v` (NaNs last).
-pub fn median(v: &mut [f64]) -> f64 {
+pub(crate) fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -135,7 +62,7 @@ pub fn median(v: &mut [f64]) -> f64 {
 }
 
 /// CPU time of this process so far (s), Linux /proc/self/stat (utime + stime, 100 Hz ticks).
-pub fn process_cpu_s() -> Option<f64> {
+pub(crate) fn process_cpu_s() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/stat").ok()?;
     // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
     let rest = &s[s.rfind(')')? + 2..];
@@ -146,7 +73,7 @@ pub fn process_cpu_s() -> Option<f64> {
 
 /// The whole benchmark.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BenchReport {
+pub(crate) struct BenchReport {
     /// Material name.
     pub material: String,
     /// Monomers.
@@ -163,28 +90,8 @@ pub struct BenchReport {
     pub bit_identical: bool,
 }
 
-/// An engine state read from JSON: the subset of an aggregate file (aggregate-gen's format,
-/// e.g. `aggregate-gen import --lammps-data`) that the engine needs. Other keys are ignored.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BenchState {
-    /// The monomer material.
-    pub material: Material,
-    /// Monomer centres (cm).
-    pub positions_cm: Vec<DVec3>,
-    /// Monomer velocities (cm/s).
-    pub velocities_cm_s: Vec<DVec3>,
-    /// Monomer angular velocities (rad/s).
-    pub angular_velocities_rad_s: Vec<DVec3>,
-    /// Contacts with their history.
-    #[serde(default)]
-    pub contacts: Vec<crate::engine::ContactRecord>,
-    /// Periodic box side (cm), `None` for open space.
-    #[serde(default)]
-    pub box_side_cm: Option<f64>,
-}
-
 /// Times `steps` engine steps on a `monomers`-monomer random aggregate for each thread count.
-pub fn run_bench(
+pub(crate) fn run_bench(
     material: &Material,
     monomers: usize,
     steps: u64,
@@ -193,19 +100,15 @@ pub fn run_bench(
 ) -> Result<BenchReport, EngineError> {
     let c = material.constants()?;
     let (pos, vel) = random_aggregate(material, monomers, seed, 0.05, 100.0)?;
-    let n = pos.len();
-    let state = BenchState {
+    let state = StateFile {
         material: material.clone(),
-        positions_cm: pos,
-        velocities_cm_s: vel,
-        angular_velocities_rad_s: vec![DVec3::ZERO; n],
-        contacts: vec![],
+        state: jkr_contact::engine::State::moving(pos, vel),
         box_side_cm: None,
     };
     let config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
     let mut r = run_bench_state(&state, config, steps, threads)?;
     r.seed = seed;
-    r.dt_over_tc = crate::engine::DEFAULT_DT_OVER_TC;
+    r.dt_over_tc = jkr_contact::engine::DEFAULT_DT_OVER_TC;
     Ok(r)
 }
 
@@ -223,7 +126,10 @@ fn pool_of(threads: usize) -> Result<rayon::ThreadPool, EngineError> {
 
 /// The engine configuration of `state`'s material without damping: the default time step
 /// (0.05 t_c), or `dt_s` when given (checked by [`Engine::new`]).
-pub fn state_config(state: &BenchState, dt_s: Option<f64>) -> Result<EngineConfig, EngineError> {
+pub(crate) fn state_config(
+    state: &StateFile,
+    dt_s: Option<f64>,
+) -> Result<EngineConfig, EngineError> {
     let c = state.material.constants()?;
     let mut config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
     if let Some(dt) = dt_s {
@@ -233,32 +139,25 @@ pub fn state_config(state: &BenchState, dt_s: Option<f64>) -> Result<EngineConfi
 }
 
 /// The engine of `state` with `config`, its boundary taken from the state.
-fn engine_of(state: &BenchState, mut config: EngineConfig) -> Result<Engine, EngineError> {
+fn engine_of(state: &StateFile, mut config: EngineConfig) -> Result<Engine, EngineError> {
     config.boundary = match state.box_side_cm {
         Some(side_cm) => Boundary::Periodic { side_cm },
         None => Boundary::Open,
     };
-    Engine::new(
-        &state.material,
-        state.positions_cm.clone(),
-        state.velocities_cm_s.clone(),
-        state.angular_velocities_rad_s.clone(),
-        state.contacts.clone(),
-        config,
-    )
+    Engine::new(&state.material, state.state.clone(), config)
 }
 
 /// Times `steps` steps of an engine built from `state` with `config` (its boundary is taken
 /// from the state) for each thread count. The report's seed is 0.
-pub fn run_bench_state(
-    state: &BenchState,
+pub(crate) fn run_bench_state(
+    state: &StateFile,
     config: EngineConfig,
     steps: u64,
     threads: &[usize],
 ) -> Result<BenchReport, EngineError> {
     let material = &state.material;
     let c = material.constants()?;
-    let monomers = state.positions_cm.len();
+    let monomers = state.state.len();
     let mut runs = Vec::new();
     let mut finals: Vec<Vec<DVec3>> = Vec::new();
     let mut contacts_initial = 0;
@@ -323,7 +222,7 @@ pub fn run_bench_state(
 
 /// Options of [`compare_states`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CompareOptions {
+pub(crate) struct CompareOptions {
     /// Rayon thread counts: every state runs at each of them, in a pool of its own.
     pub threads: Vec<usize>,
     /// Calls in all, each on one state at one thread count: rounds in which every such
@@ -338,7 +237,7 @@ pub struct CompareOptions {
 
 /// One state at one thread count in a [`CompareReport`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CompareEntry {
+pub(crate) struct CompareEntry {
     /// Index of the state in the list given.
     pub state: usize,
     /// Rayon threads of this entry's engine.
@@ -367,7 +266,7 @@ pub struct CompareEntry {
 
 /// The result of [`compare_states`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CompareReport {
+pub(crate) struct CompareReport {
     /// The options it ran with.
     pub options: CompareOptions,
     /// One entry per state and thread count: the states in the order given, and for each
@@ -392,8 +291,8 @@ const COMPARE_WARMUP_CALLS: usize = 4;
 /// that sat idle during the other entries' calls would otherwise pay a wake-up of tens of
 /// microseconds inside its first parallel pass). `dt_s` replaces the engine's default time
 /// step when given.
-pub fn compare_states(
-    states: &[BenchState],
+pub(crate) fn compare_states(
+    states: &[StateFile],
     dt_s: Option<f64>,
     options: &CompareOptions,
 ) -> Result<CompareReport, EngineError> {
@@ -533,16 +432,12 @@ pub fn compare_states(
 mod tests {
     use super::*;
 
-    fn small_state(seed: u64) -> BenchState {
+    fn small_state(seed: u64) -> StateFile {
         let m = Material::ice();
         let (pos, vel) = random_aggregate(&m, 200, seed, 0.05, 100.0).unwrap();
-        let n = pos.len();
-        BenchState {
+        StateFile {
             material: m,
-            positions_cm: pos,
-            velocities_cm_s: vel,
-            angular_velocities_rad_s: vec![DVec3::ZERO; n],
-            contacts: vec![],
+            state: jkr_contact::engine::State::moving(pos, vel),
             box_side_cm: None,
         }
     }
@@ -634,5 +529,36 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("states"), "{e}");
+    }
+
+    /// The median helper of the benchmark: middle value, or the mean of the two middle values.
+    #[test]
+    fn bench_median_of_odd_and_even_counts() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(&mut []).is_nan());
+    }
+
+    /// The benchmark driver itself: rates positive and finite, thread counts bit-identical.
+    #[test]
+    fn bench_driver_reports_rates() {
+        let r = run_bench(&Material::ice(), 2500, 5, &[1, 2], 3).unwrap();
+        assert!(r.bit_identical);
+        assert_eq!(r.runs.len(), 2);
+        assert!(
+            r.contacts_initial >= r.monomers - 1,
+            "random walk tree: >= N - 1 bonds"
+        );
+        for run in &r.runs {
+            assert!(run.monomer_steps_per_s.is_finite() && run.monomer_steps_per_s > 0.0);
+            // 5 steps: one chunk, whose rate is the total's up to the timer calls around it.
+            let chunk = run.median_chunk_monomer_steps_per_s;
+            assert!(
+                chunk.is_finite() && chunk >= run.monomer_steps_per_s,
+                "{chunk}"
+            );
+            assert!(run.contact_updates_per_s > 0.0);
+            assert!(run.ledger_relative_error < 1e-3);
+        }
     }
 }

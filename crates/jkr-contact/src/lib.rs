@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use glam::DVec3;
-//! use jkr_contact::engine::{Boundary, Engine, EngineConfig};
+//! use jkr_contact::engine::{Boundary, Engine, EngineConfig, State};
 //! use jkr_contact::Material;
 //!
 //! let ice = Material::ice();
@@ -19,27 +19,25 @@
 //! let d = 2.0 * c.r0_cm - c.delta_0_cm;
 //! let positions = vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)];
 //! let config = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
-//! let mut engine =
-//!     Engine::new(&ice, positions, vec![DVec3::ZERO; 2], vec![DVec3::ZERO; 2], vec![], config)
-//!         .unwrap();
+//! let mut engine = Engine::new(&ice, State::at_rest(positions), config).unwrap();
 //! let start = engine.ledger();
 //! engine.run(1000);
 //! assert_eq!(engine.contact_count(), 1);
 //! assert!(engine.ledger().relative_error_since(&start) < 1e-12);
 //! ```
 
-pub mod bench;
 pub mod engine;
 pub mod jkr;
 mod ledger;
 mod material;
 pub mod pair;
+pub mod synthetic;
 pub mod two_body;
 
 /// The git revision this workspace was built from (`unknown` outside a git checkout), for the
 /// provenance of every output file.
 pub const GIT_REVISION: &str = env!("PEBBLE_CONTACT_GIT_REV");
 
-pub use engine::{Boundary, ContactRecord, Engine, EngineConfig, EngineError};
+pub use engine::{Boundary, ContactRecord, Engine, EngineConfig, EngineError, State, StateFile};
 pub use ledger::EnergyLedger;
 pub use material::{Material, MaterialConstants, MaterialError};

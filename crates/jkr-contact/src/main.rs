@@ -1,5 +1,7 @@
 //! `jkr-contact`: print material constants, run a two-monomer collision, benchmark the engine.
 
+mod bench;
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -109,10 +111,10 @@ enum Command {
     },
 }
 
-/// An engine state file.
+/// An engine state file (docs/formats.md "Engine state file").
 fn read_state(
     path: &std::path::Path,
-) -> Result<jkr_contact::bench::BenchState, Box<dyn std::error::Error>> {
+) -> Result<jkr_contact::engine::StateFile, Box<dyn std::error::Error>> {
     let text = std::fs::read(path).map_err(|e| format!("--state {}: {e}", path.display()))?;
     Ok(serde_json::from_slice(&text).map_err(|e| format!("--state {}: {e}", path.display()))?)
 }
@@ -183,12 +185,12 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
             let r = match state {
                 None => {
                     let m = Material::from_name_or_file(&material)?;
-                    jkr_contact::bench::run_bench(&m, monomers, steps, &threads, seed)?
+                    bench::run_bench(&m, monomers, steps, &threads, seed)?
                 }
                 Some(path) => {
                     let st = read_state(&path)?;
-                    let config = jkr_contact::bench::state_config(&st, dt_s)?;
-                    jkr_contact::bench::run_bench_state(&st, config, steps, &threads)?
+                    let config = bench::state_config(&st, dt_s)?;
+                    bench::run_bench_state(&st, config, steps, &threads)?
                 }
             };
             if json {
@@ -220,13 +222,13 @@ fn run(cmd: Command) -> Result<String, Box<dyn std::error::Error>> {
                 .iter()
                 .map(|p| read_state(p))
                 .collect::<Result<Vec<_>, _>>()?;
-            let o = jkr_contact::bench::CompareOptions {
+            let o = bench::CompareOptions {
                 threads: threads.clone(),
                 calls,
                 monomer_steps_per_call,
                 seed,
             };
-            let r = jkr_contact::bench::compare_states(&st, dt_s, &o)?;
+            let r = bench::compare_states(&st, dt_s, &o)?;
             if json {
                 let mut v = serde_json::to_value(&r)?;
                 for (e, r) in v["states"]

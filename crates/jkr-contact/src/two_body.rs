@@ -3,7 +3,7 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::engine::{Boundary, Engine, EngineConfig, EngineError};
+use crate::engine::{Boundary, Engine, EngineConfig, EngineError, State};
 use crate::{EnergyLedger, Material};
 
 /// Parameters of a two-monomer collision.
@@ -124,10 +124,12 @@ pub fn run_pair_collision(
     ];
     let mut engine = Engine::new(
         material,
-        positions,
-        velocities,
-        vec![DVec3::ZERO; 2],
-        vec![],
+        State {
+            positions_cm: positions,
+            velocities_cm_s: velocities,
+            angular_velocities_rad_s: vec![DVec3::ZERO; 2],
+            contacts: vec![],
+        },
         config,
     )?;
     let ledger_initial = engine.ledger();

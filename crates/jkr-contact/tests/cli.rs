@@ -129,14 +129,10 @@ fn bad_input_exits_non_zero_with_the_value_named() {
 #[test]
 fn compare_reports_each_state() {
     let m = jkr_contact::Material::ice();
-    let (pos, vel) = jkr_contact::bench::random_aggregate(&m, 300, 4, 0.05, 100.0).unwrap();
-    let n = pos.len();
-    let state = jkr_contact::bench::BenchState {
+    let (pos, vel) = jkr_contact::synthetic::random_aggregate(&m, 300, 4, 0.05, 100.0).unwrap();
+    let state = jkr_contact::StateFile {
         material: m,
-        positions_cm: pos,
-        velocities_cm_s: vel,
-        angular_velocities_rad_s: vec![glam::DVec3::ZERO; n],
-        contacts: vec![],
+        state: jkr_contact::State::moving(pos, vel),
         box_side_cm: None,
     };
     let path = std::env::temp_dir().join(format!("jkr-compare-{}.json", std::process::id()));

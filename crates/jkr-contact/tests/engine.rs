@@ -3,9 +3,9 @@
 //! virial pressure, bad input.
 
 use glam::DVec3;
-use jkr_contact::bench::random_aggregate;
 use jkr_contact::engine::{BoxMotion, EngineError, MAX_DT_OVER_TC};
-use jkr_contact::{Boundary, ContactRecord, Engine, EngineConfig, Material};
+use jkr_contact::synthetic::random_aggregate;
+use jkr_contact::{Boundary, ContactRecord, Engine, EngineConfig, Material, State};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 
@@ -28,10 +28,12 @@ fn cluster(m: &Material, n: usize, seed: u64, v_cm_s: f64, k_n: f64) -> Engine {
     let w = spins(n, seed + 1, v_cm_s / c.r0_cm);
     Engine::new(
         m,
-        pos,
-        vel,
-        w,
-        vec![],
+        State {
+            positions_cm: pos,
+            velocities_cm_s: vel,
+            angular_velocities_rad_s: w,
+            contacts: vec![],
+        },
         EngineConfig::with_default_dt(&c, k_n, Boundary::Open),
     )
     .unwrap()
@@ -90,10 +92,12 @@ fn restart_from_records_is_bit_identical() {
         serde_json::from_str(&serde_json::to_string(a.positions()).unwrap()).unwrap();
     let mut b = Engine::new(
         &m,
-        pos,
-        a.velocities().to_vec(),
-        a.angular_velocities().to_vec(),
-        records,
+        State {
+            positions_cm: pos,
+            velocities_cm_s: a.velocities().to_vec(),
+            angular_velocities_rad_s: a.angular_velocities().to_vec(),
+            contacts: records,
+        },
         EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
     )
     .unwrap();
@@ -137,10 +141,12 @@ fn contact_pointers_stay_unit() {
         .collect();
     let mut b = Engine::new(
         &m,
-        a.positions().to_vec(),
-        a.velocities().to_vec(),
-        a.angular_velocities().to_vec(),
-        records,
+        State {
+            positions_cm: a.positions().to_vec(),
+            velocities_cm_s: a.velocities().to_vec(),
+            angular_velocities_rad_s: a.angular_velocities().to_vec(),
+            contacts: records,
+        },
         EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
     )
     .unwrap();
@@ -203,10 +209,12 @@ fn periodic_wrap_keeps_contacts_and_energy() {
     let vel = vec![DVec3::new(300.0, 50.0, 0.0); 2];
     let mut e = Engine::new(
         &m,
-        pos,
-        vel,
-        vec![DVec3::new(0.0, 0.0, 1e8), DVec3::ZERO],
-        vec![ContactRecord::fresh(0, 1, [1, 0, 0], DVec3::X)],
+        State {
+            positions_cm: pos,
+            velocities_cm_s: vel,
+            angular_velocities_rad_s: vec![DVec3::new(0.0, 0.0, 1e8), DVec3::ZERO],
+            contacts: vec![ContactRecord::fresh(0, 1, [1, 0, 0], DVec3::X)],
+        },
         EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
     )
     .unwrap();
@@ -270,10 +278,12 @@ fn periodic_at_rest(m: &Material, pos: Vec<DVec3>, l: f64) -> Engine {
     let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
     Engine::new(
         m,
-        pos,
-        vec![DVec3::ZERO; n],
-        vec![DVec3::ZERO; n],
-        vec![],
+        State {
+            positions_cm: pos,
+            velocities_cm_s: vec![DVec3::ZERO; n],
+            angular_velocities_rad_s: vec![DVec3::ZERO; n],
+            contacts: vec![],
+        },
         cfg,
     )
     .unwrap()
@@ -334,10 +344,12 @@ fn affine_box_keeps_fractional_coordinates() {
     let open = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
     let mut o = Engine::new(
         &m,
-        vec![DVec3::ZERO],
-        vec![DVec3::ZERO],
-        vec![DVec3::ZERO],
-        vec![],
+        State {
+            positions_cm: vec![DVec3::ZERO],
+            velocities_cm_s: vec![DVec3::ZERO],
+            angular_velocities_rad_s: vec![DVec3::ZERO],
+            contacts: vec![],
+        },
         open,
     )
     .unwrap();
@@ -399,10 +411,12 @@ fn virial_pressure_sign() {
     ];
     let e = Engine::new(
         &m,
-        pos.clone(),
-        vec![DVec3::ZERO; 2],
-        vec![DVec3::ZERO; 2],
-        vec![],
+        State {
+            positions_cm: pos.clone(),
+            velocities_cm_s: vec![DVec3::ZERO; 2],
+            angular_velocities_rad_s: vec![DVec3::ZERO; 2],
+            contacts: vec![],
+        },
         EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
     )
     .unwrap();
@@ -417,10 +431,12 @@ fn virial_pressure_sign() {
     );
     let open = Engine::new(
         &m,
-        pos,
-        vec![DVec3::ZERO; 2],
-        vec![DVec3::ZERO; 2],
-        vec![],
+        State {
+            positions_cm: pos,
+            velocities_cm_s: vec![DVec3::ZERO; 2],
+            angular_velocities_rad_s: vec![DVec3::ZERO; 2],
+            contacts: vec![],
+        },
         EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
     )
     .unwrap();
@@ -442,10 +458,12 @@ fn bad_input_is_rejected_with_named_errors() {
     let err = |r: Result<Engine, EngineError>| r.unwrap_err();
     let e = err(Engine::new(
         &m,
-        two(3.0 * c.r0_cm),
-        z(),
-        z(),
-        vec![],
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         cfg(1.1 * MAX_DT_OVER_TC, 0.0),
     ));
     assert!(
@@ -454,10 +472,12 @@ fn bad_input_is_rejected_with_named_errors() {
     );
     let e = err(Engine::new(
         &m,
-        two(3.0 * c.r0_cm),
-        z(),
-        z(),
-        vec![],
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         cfg(0.05, -0.1),
     ));
     assert!(
@@ -466,19 +486,23 @@ fn bad_input_is_rejected_with_named_errors() {
     );
     let e = err(Engine::new(
         &m,
-        two(3.0 * c.r0_cm),
-        z(),
-        z(),
-        vec![],
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         cfg(0.05, f64::NAN),
     ));
     assert!(matches!(e, EngineError::DampingCoefficient { .. }));
     let e = err(Engine::new(
         &m,
-        two(2.0 * c.r0_cm - 21.0 * c.delta_0_cm),
-        z(),
-        z(),
-        vec![],
+        State {
+            positions_cm: two(2.0 * c.r0_cm - 21.0 * c.delta_0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         cfg(0.05, 0.0),
     ));
     assert!(
@@ -487,46 +511,56 @@ fn bad_input_is_rejected_with_named_errors() {
     );
     let e = err(Engine::new(
         &m,
-        vec![DVec3::ZERO, DVec3::NAN],
-        z(),
-        z(),
-        vec![],
+        State {
+            positions_cm: vec![DVec3::ZERO, DVec3::NAN],
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         cfg(0.05, 0.0),
     ));
     assert!(matches!(e, EngineError::NonFinite { index: 1, .. }), "{e}");
     let e = err(Engine::new(
         &m,
-        two(3.0 * c.r0_cm),
-        vec![DVec3::ZERO],
-        z(),
-        vec![],
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: vec![DVec3::ZERO],
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         cfg(0.05, 0.0),
     ));
     assert!(matches!(e, EngineError::LengthMismatch { .. }));
     let e = err(Engine::new(
         &m,
-        two(3.0 * c.r0_cm),
-        z(),
-        z(),
-        vec![ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+        },
         cfg(0.05, 0.0),
     ));
     assert!(matches!(e, EngineError::ContactTooFar { .. }), "{e}");
     let e = err(Engine::new(
         &m,
-        two(2.0 * c.r0_cm),
-        z(),
-        z(),
-        vec![ContactRecord::fresh(0, 5, [0; 3], DVec3::X)],
+        State {
+            positions_cm: two(2.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![ContactRecord::fresh(0, 5, [0; 3], DVec3::X)],
+        },
         cfg(0.05, 0.0),
     ));
     assert!(matches!(e, EngineError::ContactIndex { .. }));
     let e = err(Engine::new(
         &m,
-        two(3.0 * c.r0_cm),
-        z(),
-        z(),
-        vec![],
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         EngineConfig {
             dt_s: 0.05 * c.t_c_s,
             k_n: 0.0,
@@ -540,15 +574,27 @@ fn bad_input_is_rejected_with_named_errors() {
     bad.poisson_ratio = 0.7;
     let e = err(Engine::new(
         &bad,
-        two(3.0 * c.r0_cm),
-        z(),
-        z(),
-        vec![],
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
         cfg(0.05, 0.0),
     ));
     assert!(e.to_string().contains("poisson_ratio"), "{e}");
     // Runtime setters.
-    let mut ok = Engine::new(&m, two(3.0 * c.r0_cm), z(), z(), vec![], cfg(0.05, 0.0)).unwrap();
+    let mut ok = Engine::new(
+        &m,
+        State {
+            positions_cm: two(3.0 * c.r0_cm),
+            velocities_cm_s: z(),
+            angular_velocities_rad_s: z(),
+            contacts: vec![],
+        },
+        cfg(0.05, 0.0),
+    )
+    .unwrap();
     assert!(matches!(
         ok.set_box_side(1.0, 0.0),
         Err(EngineError::NotPeriodic)
@@ -574,10 +620,12 @@ fn box_side_jump_wraps_and_keeps_contacts() {
     ];
     let mut e = Engine::new(
         &m,
-        pos,
-        vec![DVec3::ZERO; 2],
-        vec![DVec3::ZERO; 2],
-        vec![],
+        State {
+            positions_cm: pos,
+            velocities_cm_s: vec![DVec3::ZERO; 2],
+            angular_velocities_rad_s: vec![DVec3::ZERO; 2],
+            contacts: vec![],
+        },
         EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l }),
     )
     .unwrap();
@@ -635,10 +683,12 @@ fn periodic_threads_are_bit_identical(motion: BoxMotion) {
             let cfg = EngineConfig::with_default_dt(&c, 0.1, Boundary::Periodic { side_cm: l });
             let mut e = Engine::new(
                 &m,
-                pos.clone(),
-                vel.clone(),
-                vec![DVec3::ZERO; n],
-                vec![],
+                State {
+                    positions_cm: pos.clone(),
+                    velocities_cm_s: vel.clone(),
+                    angular_velocities_rad_s: vec![DVec3::ZERO; n],
+                    contacts: vec![],
+                },
                 cfg,
             )
             .unwrap();
@@ -685,14 +735,26 @@ fn periodic_restart_is_bit_identical() {
     let (pos, vel, l) = lattice_gas(&m, 8, 500.0);
     let n = pos.len();
     let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
-    let mut a = Engine::new(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
+    let mut a = Engine::new(
+        &m,
+        State {
+            positions_cm: pos,
+            velocities_cm_s: vel,
+            angular_velocities_rad_s: vec![DVec3::ZERO; n],
+            contacts: vec![],
+        },
+        cfg,
+    )
+    .unwrap();
     a.run(200);
     let mut b = Engine::new(
         &m,
-        a.positions().to_vec(),
-        a.velocities().to_vec(),
-        a.angular_velocities().to_vec(),
-        a.contacts(),
+        State {
+            positions_cm: a.positions().to_vec(),
+            velocities_cm_s: a.velocities().to_vec(),
+            angular_velocities_rad_s: a.angular_velocities().to_vec(),
+            contacts: a.contacts(),
+        },
         cfg,
     )
     .unwrap();
@@ -722,36 +784,4 @@ fn large_aggregate_long_run_threads_and_ledger() {
     let b = run(2);
     assert!(a.0 == b.0);
     assert!(a.1 < 1e-3, "{}", a.1);
-}
-
-/// The median helper of the benchmark: middle value, or the mean of the two middle values.
-#[test]
-fn bench_median_of_odd_and_even_counts() {
-    use jkr_contact::bench::median;
-    assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
-    assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
-    assert!(median(&mut []).is_nan());
-}
-
-/// The benchmark driver itself: rates positive and finite, thread counts bit-identical.
-#[test]
-fn bench_driver_reports_rates() {
-    let r = jkr_contact::bench::run_bench(&Material::ice(), 2500, 5, &[1, 2], 3).unwrap();
-    assert!(r.bit_identical);
-    assert_eq!(r.runs.len(), 2);
-    assert!(
-        r.contacts_initial >= r.monomers - 1,
-        "random walk tree: >= N - 1 bonds"
-    );
-    for run in &r.runs {
-        assert!(run.monomer_steps_per_s.is_finite() && run.monomer_steps_per_s > 0.0);
-        // 5 steps: one chunk, whose rate is the total's up to the timer calls around it.
-        let chunk = run.median_chunk_monomer_steps_per_s;
-        assert!(
-            chunk.is_finite() && chunk >= run.monomer_steps_per_s,
-            "{chunk}"
-        );
-        assert!(run.contact_updates_per_s > 0.0);
-        assert!(run.ledger_relative_error < 1e-3);
-    }
 }

@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 use jkr_contact::two_body::{run_pair_collision, Outcome, PairCollision};
-use jkr_contact::{Boundary, Engine, EngineConfig, Material};
+use jkr_contact::{Boundary, Engine, EngineConfig, Material, State};
 
 fn collide(m: &Material, v: f64, dt_over_tc: f64) -> jkr_contact::two_body::PairCollisionResult {
     let p = PairCollision {
@@ -137,10 +137,12 @@ fn bonded_pair(m: &Material, dt_over_tc: f64, stretch_cm: f64) -> Engine {
     let d = 2.0 * c.r0_cm - c.delta_0_cm + stretch_cm;
     Engine::new(
         m,
-        vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)],
-        vec![DVec3::ZERO; 2],
-        vec![DVec3::ZERO; 2],
-        vec![jkr_contact::ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+        State {
+            positions_cm: vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)],
+            velocities_cm_s: vec![DVec3::ZERO; 2],
+            angular_velocities_rad_s: vec![DVec3::ZERO; 2],
+            contacts: vec![jkr_contact::ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+        },
         EngineConfig {
             dt_s: dt_over_tc * c.t_c_s,
             k_n: 0.0,
@@ -291,10 +293,12 @@ fn spin_modes_dissipate_in_their_own_channel() {
         let d = 2.0 * c.r0_cm - c.delta_0_cm;
         let mut e = Engine::new(
             &m,
-            vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)],
-            vec![DVec3::ZERO; 2],
-            vec![w_i, w_j],
-            vec![jkr_contact::ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+            State {
+                positions_cm: vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)],
+                velocities_cm_s: vec![DVec3::ZERO; 2],
+                angular_velocities_rad_s: vec![w_i, w_j],
+                contacts: vec![jkr_contact::ContactRecord::fresh(0, 1, [0; 3], DVec3::X)],
+            },
             EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
         )
         .unwrap();

@@ -21,6 +21,7 @@
 
 mod config;
 mod neighbors;
+mod state;
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
@@ -31,6 +32,7 @@ pub use config::{
     MAX_DT_OVER_TC, MAX_INITIAL_OVERLAP_OVER_DELTA0,
 };
 use neighbors::{NeighborSearch, PairKey};
+pub use state::{State, StateFile};
 
 use crate::pair::{self, ContactState};
 use crate::{EnergyLedger, Material, MaterialConstants};
@@ -354,7 +356,7 @@ impl Engine {
     /// `contacts` carries existing contacts with their history; pairs that touch
     /// (delta >= 0) but are not listed become fresh contacts. Periodic positions outside
     /// [0, L) are wrapped (with the contacts' shifts adjusted).
-    pub fn new(
+    pub(crate) fn from_parts(
         material: &Material,
         positions: Vec<DVec3>,
         velocities: Vec<DVec3>,
@@ -2661,11 +2663,11 @@ mod tests {
         let m = Material::ice();
         let c = m.constants().unwrap();
         let make = || {
-            let (pos, vel) = crate::bench::random_aggregate(&m, 3000, 5, 0.3, 300.0).unwrap();
+            let (pos, vel) = crate::synthetic::random_aggregate(&m, 3000, 5, 0.3, 300.0).unwrap();
             let n = pos.len();
             let w = vec![DVec3::new(1.0, -2.0, 0.5) * (300.0 / c.r0_cm); n];
             let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
-            Engine::new(&m, pos, vel, w, vec![], cfg).unwrap()
+            Engine::from_parts(&m, pos, vel, w, vec![], cfg).unwrap()
         };
         let a = run_matches_steps(&make, 300);
         assert!(a.6 > 1, "no rebuild during the run");
@@ -2684,11 +2686,12 @@ mod tests {
         // marks every contact).
         for factor in [2.0, 0.0, 1e12] {
             let make = || {
-                let (pos, vel) = crate::bench::random_aggregate(&m, 9000, 8, 0.01, 600.0).unwrap();
+                let (pos, vel) =
+                    crate::synthetic::random_aggregate(&m, 9000, 8, 0.01, 600.0).unwrap();
                 let n = pos.len();
                 let w = vec![DVec3::new(-0.5, 1.0, 2.0) * (300.0 / c.r0_cm); n];
                 let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
-                let mut e = Engine::new(&m, pos, vel, w, vec![], cfg).unwrap();
+                let mut e = Engine::from_parts(&m, pos, vel, w, vec![], cfg).unwrap();
                 // The ring from the first rebuild on (the pair list is the same either way).
                 e.ring_min_pairs = 0;
                 e.drift_bound_factor = factor;
@@ -2729,7 +2732,8 @@ mod tests {
                 let n = pos.len();
                 let cfg =
                     EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: side });
-                let mut e = Engine::new(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
+                let mut e =
+                    Engine::from_parts(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
                 e.set_box_motion(motion).unwrap();
                 e.set_box_side(side, -2000.0).unwrap();
                 e
