@@ -47,7 +47,7 @@ impl Aggregate {
         let a_g = if n == 0 {
             0.0
         } else {
-            radius_of_gyration(self.positions_cm.iter().copied())
+            radius_of_gyration(self.state.positions_cm.iter().copied())
         };
         let a_c = (5.0f64 / 3.0).sqrt() * a_g;
         let (filling_factor, method) = match self.box_side_cm {
@@ -57,11 +57,11 @@ impl Aggregate {
         };
         AggregateInfo {
             monomers: n,
-            contacts: self.contacts.len(),
+            contacts: self.state.contacts.len(),
             mean_coordination: if n == 0 {
                 0.0
             } else {
-                2.0 * self.contacts.len() as f64 / n as f64
+                2.0 * self.state.contacts.len() as f64 / n as f64
             },
             radius_of_gyration_cm: a_g,
             characteristic_radius_cm: a_c,

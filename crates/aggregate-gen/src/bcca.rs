@@ -111,7 +111,7 @@ pub fn bcca_with_progress(
     contacts.sort_by_key(|c| (c.i, c.j));
 
     let mut agg = Aggregate::at_rest(material.clone(), final_positions);
-    agg.contacts = contacts;
+    agg.state.contacts = contacts;
     agg.seed = Some(seed);
     agg.bcca_growth = Some(growth);
     let mut p = BTreeMap::new();
@@ -423,13 +423,13 @@ mod tests {
         let b = bcca(64, 42, &Material::ice()).unwrap();
         let c = bcca(64, 43, &Material::ice()).unwrap();
         assert_eq!(a, b);
-        assert_ne!(a.positions_cm, c.positions_cm);
+        assert_ne!(a.state.positions_cm, c.state.positions_cm);
     }
 
     #[test]
     fn single_monomer_is_trivial() {
         let a = bcca(1, 0, &Material::ice()).unwrap();
         assert_eq!(a.monomers(), 1);
-        assert!(a.contacts.is_empty());
+        assert!(a.state.contacts.is_empty());
     }
 }

@@ -136,7 +136,7 @@ pub(crate) fn carve_sphere(agg: &Aggregate, centre: DVec3, radius: f64) -> Aggre
     // Image cell k of each monomer: its unwrapped position is x + k L.
     let mut image = vec![[0i32; 3]; n];
     let mut inside = Vec::new();
-    for (m, &x) in agg.positions_cm.iter().enumerate() {
+    for (m, &x) in agg.state.positions_cm.iter().enumerate() {
         let d = x - centre;
         let k = if l.is_finite() {
             -(d / l).round()
@@ -153,19 +153,24 @@ pub(crate) fn carve_sphere(agg: &Aggregate, centre: DVec3, radius: f64) -> Aggre
         new_id[m] = k;
     }
     let mut out = agg.clone();
-    out.positions_cm = inside
+    out.state.positions_cm = inside
         .iter()
         .map(|&m| {
             let k = image[m];
-            agg.positions_cm[m] + DVec3::new(k[0] as f64, k[1] as f64, k[2] as f64) * l - centre
+            agg.state.positions_cm[m] + DVec3::new(k[0] as f64, k[1] as f64, k[2] as f64) * l
+                - centre
         })
         .collect();
-    out.velocities_cm_s = inside.iter().map(|&m| agg.velocities_cm_s[m]).collect();
-    out.angular_velocities_rad_s = inside
+    out.state.velocities_cm_s = inside
         .iter()
-        .map(|&m| agg.angular_velocities_rad_s[m])
+        .map(|&m| agg.state.velocities_cm_s[m])
         .collect();
-    out.contacts = agg
+    out.state.angular_velocities_rad_s = inside
+        .iter()
+        .map(|&m| agg.state.angular_velocities_rad_s[m])
+        .collect();
+    out.state.contacts = agg
+        .state
         .contacts
         .iter()
         .filter(|c| new_id[c.i] != usize::MAX && new_id[c.j] != usize::MAX)
@@ -194,20 +199,24 @@ pub(crate) fn tile_two_by_two(agg: &Aggregate) -> Aggregate {
         .collect();
     let index_of = |t: [i32; 3]| (t[0] + 2 * t[1] + 4 * t[2]) as usize;
     let mut out = agg.clone();
-    out.positions_cm.clear();
-    out.velocities_cm_s.clear();
-    out.angular_velocities_rad_s.clear();
+    out.state.positions_cm.clear();
+    out.state.velocities_cm_s.clear();
+    out.state.angular_velocities_rad_s.clear();
     for t in &copies {
         let off = DVec3::new(t[0] as f64, t[1] as f64, t[2] as f64) * l;
-        out.positions_cm
-            .extend(agg.positions_cm.iter().map(|&x| x + off));
-        out.velocities_cm_s.extend_from_slice(&agg.velocities_cm_s);
-        out.angular_velocities_rad_s
-            .extend_from_slice(&agg.angular_velocities_rad_s);
+        out.state
+            .positions_cm
+            .extend(agg.state.positions_cm.iter().map(|&x| x + off));
+        out.state
+            .velocities_cm_s
+            .extend_from_slice(&agg.state.velocities_cm_s);
+        out.state
+            .angular_velocities_rad_s
+            .extend_from_slice(&agg.state.angular_velocities_rad_s);
     }
-    out.contacts.clear();
+    out.state.contacts.clear();
     for t in &copies {
-        for c in &agg.contacts {
+        for c in &agg.state.contacts {
             let mut m = [0i32; 3];
             let mut big = [0i32; 3];
             for a in 0..3 {
@@ -217,7 +226,7 @@ pub(crate) fn tile_two_by_two(agg: &Aggregate) -> Aggregate {
             }
             let gi = index_of(*t) * n + c.i;
             let gj = index_of(m) * n + c.j;
-            out.contacts.push(if gi < gj {
+            out.state.contacts.push(if gi < gj {
                 ContactRecord {
                     i: gi,
                     j: gj,
@@ -237,7 +246,7 @@ pub(crate) fn tile_two_by_two(agg: &Aggregate) -> Aggregate {
             });
         }
     }
-    out.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
+    out.state.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
     out.box_side_cm = Some(2.0 * l);
     out
 }
@@ -258,10 +267,12 @@ mod tests {
         let mut agg = Aggregate::at_rest(m, pos);
         agg.box_side_cm = Some(l);
         for k in 0..n - 1 {
-            agg.contacts
+            agg.state
+                .contacts
                 .push(ContactRecord::fresh(k, k + 1, [0, 0, 0], DVec3::X));
         }
-        agg.contacts
+        agg.state
+            .contacts
             .push(ContactRecord::fresh(0, n - 1, [-1, 0, 0], -DVec3::X));
         agg.validate().unwrap();
         agg
@@ -274,7 +285,7 @@ mod tests {
         let s = carve_sphere(&agg, DVec3::splat(0.5 * l), 0.5 * l);
         assert_eq!(s.monomers(), 10);
         assert_eq!(
-            s.contacts.len(),
+            s.state.contacts.len(),
             9,
             "the contact through the boundary is not real"
         );
@@ -282,11 +293,11 @@ mod tests {
         // the middle one (4-5) is split.
         let s = carve_sphere(&agg, DVec3::new(0.0, 0.5 * l, 0.5 * l), 0.5 * l);
         assert_eq!(s.monomers(), 10);
-        assert_eq!(s.contacts.len(), 9);
-        assert!(s.contacts.iter().any(|c| (c.i, c.j) == (0, 9)));
-        assert!(!s.contacts.iter().any(|c| (c.i, c.j) == (4, 5)));
-        for c in &s.contacts {
-            let d = (s.positions_cm[c.j] - s.positions_cm[c.i]).length();
+        assert_eq!(s.state.contacts.len(), 9);
+        assert!(s.state.contacts.iter().any(|c| (c.i, c.j) == (0, 9)));
+        assert!(!s.state.contacts.iter().any(|c| (c.i, c.j) == (4, 5)));
+        for c in &s.state.contacts {
+            let d = (s.state.positions_cm[c.j] - s.state.positions_cm[c.i]).length();
             assert!((d - 2.0 * agg.material.r0_cm).abs() < 1e-12, "{d}");
         }
     }
@@ -297,16 +308,21 @@ mod tests {
         let big = tile_two_by_two(&agg);
         big.validate().unwrap();
         assert_eq!(big.monomers(), 48);
-        assert_eq!(big.contacts.len(), 48);
+        assert_eq!(big.state.contacts.len(), 48);
         let l2 = big.box_side_cm.unwrap();
         // Every contact, with its shift, still joins monomers at 2 r0.
-        for c in &big.contacts {
+        for c in &big.state.contacts {
             let s = DVec3::new(c.shift[0] as f64, c.shift[1] as f64, c.shift[2] as f64);
-            let d = (big.positions_cm[c.j] + s * l2 - big.positions_cm[c.i]).length();
+            let d = (big.state.positions_cm[c.j] + s * l2 - big.state.positions_cm[c.i]).length();
             assert!((d - 2.0 * agg.material.r0_cm).abs() < 1e-12, "{c:?} {d}");
         }
         // Rings of 12 along x: half of the x-boundary contacts are now internal.
-        let shifted = big.contacts.iter().filter(|c| c.shift != [0, 0, 0]).count();
+        let shifted = big
+            .state
+            .contacts
+            .iter()
+            .filter(|c| c.shift != [0, 0, 0])
+            .count();
         assert_eq!(shifted, 4);
     }
 
@@ -338,7 +354,7 @@ mod tests {
                         let (i, j) = (idx(k[0], k[1], k[2]), idx(q[0], q[1], q[2]));
                         let mut e = DVec3::ZERO;
                         e[a] = 1.0;
-                        agg.contacts.push(if i < j {
+                        agg.state.contacts.push(if i < j {
                             ContactRecord::fresh(i, j, shift, e)
                         } else {
                             ContactRecord::fresh(j, i, [-shift[0], -shift[1], -shift[2]], -e)
@@ -347,7 +363,7 @@ mod tests {
                 }
             }
         }
-        agg.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
+        agg.state.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
         agg.validate().unwrap();
         agg
     }
@@ -372,9 +388,16 @@ mod tests {
             largest_connected_component(&carve_sphere(&cell, DVec3::splat(0.5 * l), 0.5 * l))
         };
         assert_eq!(out.monomers(), plain.monomers());
-        assert_eq!(out.contacts.len(), plain.contacts.len());
+        assert_eq!(out.state.contacts.len(), plain.state.contacts.len());
         assert_eq!(report.kept_monomers, plain.monomers());
-        let far = |a: &Aggregate| a.contacts.iter().map(|c| c.j - c.i).max().unwrap_or(0);
+        let far = |a: &Aggregate| {
+            a.state
+                .contacts
+                .iter()
+                .map(|c| c.j - c.i)
+                .max()
+                .unwrap_or(0)
+        };
         assert_eq!((out.monomers(), far(&plain)), (136, 59));
         assert!(far(&out) <= 30, "bandwidth {}", far(&out));
     }

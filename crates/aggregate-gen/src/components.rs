@@ -14,7 +14,7 @@ pub(crate) fn component_labels(agg: &Aggregate) -> Vec<usize> {
         }
         x
     }
-    for c in &agg.contacts {
+    for c in &agg.state.contacts {
         let (a, b) = (find(&mut parent, c.i), find(&mut parent, c.j));
         if a != b {
             // Smaller index wins, so labels do not depend on the contact order.
@@ -34,13 +34,14 @@ pub(crate) fn subset(agg: &Aggregate, keep: &[usize]) -> Aggregate {
         new_id[old] = k;
     }
     let mut out = agg.clone();
-    out.positions_cm = keep.iter().map(|&k| agg.positions_cm[k]).collect();
-    out.velocities_cm_s = keep.iter().map(|&k| agg.velocities_cm_s[k]).collect();
-    out.angular_velocities_rad_s = keep
+    out.state.positions_cm = keep.iter().map(|&k| agg.state.positions_cm[k]).collect();
+    out.state.velocities_cm_s = keep.iter().map(|&k| agg.state.velocities_cm_s[k]).collect();
+    out.state.angular_velocities_rad_s = keep
         .iter()
-        .map(|&k| agg.angular_velocities_rad_s[k])
+        .map(|&k| agg.state.angular_velocities_rad_s[k])
         .collect();
-    out.contacts = agg
+    out.state.contacts = agg
+        .state
         .contacts
         .iter()
         .filter(|c| new_id[c.i] != usize::MAX && new_id[c.j] != usize::MAX)
@@ -81,13 +82,14 @@ mod tests {
         let pos: Vec<DVec3> = (0..6).map(|k| DVec3::new(k as f64, 0.0, 0.0)).collect();
         let mut agg = Aggregate::at_rest(Material::ice(), pos);
         for (i, j) in [(0, 1), (2, 3), (3, 5)] {
-            agg.contacts
+            agg.state
+                .contacts
                 .push(ContactRecord::fresh(i, j, [0; 3], DVec3::X));
         }
         let lcc = largest_connected_component(&agg);
         assert_eq!(lcc.monomers(), 3);
-        assert_eq!(lcc.positions_cm[2].x, 5.0);
-        let pairs: Vec<_> = lcc.contacts.iter().map(|c| (c.i, c.j)).collect();
+        assert_eq!(lcc.state.positions_cm[2].x, 5.0);
+        let pairs: Vec<_> = lcc.state.contacts.iter().map(|c| (c.i, c.j)).collect();
         assert_eq!(pairs, vec![(0, 1), (1, 2)]);
         lcc.validate().unwrap();
     }

@@ -374,7 +374,7 @@ pub fn compress_with_progress(
             steps,
             &format!(
                 "phi = {phi:.4}, contacts/N = {:.3}",
-                state.contacts.len() as f64 / n
+                state.state.contacts.len() as f64 / n
             ),
         );
     }
@@ -383,7 +383,7 @@ pub fn compress_with_progress(
         samples_out.push(PressureSample {
             eq5_dyn_cm2: compressive_strength_eq5_dyn_cm2(e_roll, r0, w.phi),
             box_side_cm: side,
-            mean_coordination: 2.0 * state.contacts.len() as f64 / n,
+            mean_coordination: 2.0 * state.state.contacts.len() as f64 / n,
             steps,
             ..w
         });
@@ -471,19 +471,24 @@ fn put_in_initial_box(agg: &mut Aggregate, factor: f64) -> Result<()> {
     let info = agg.info();
     let r0 = agg.material.r0_cm;
     let n = agg.monomers() as f64;
-    let com = agg.positions_cm.iter().sum::<glam::DVec3>() / n;
+    let com = agg.state.positions_cm.iter().sum::<glam::DVec3>() / n;
     // At least 4 r0 + a margin so that the pair search and the engine accept the box.
     let mut side = (factor * 2.0 * info.characteristic_radius_cm).max(8.0 * r0);
     let bonded: std::collections::HashSet<(usize, usize)> =
-        agg.contacts.iter().map(|c| (c.i, c.j)).collect();
+        agg.state.contacts.iter().map(|c| (c.i, c.j)).collect();
     for _ in 0..200 {
         let centre = glam::DVec3::splat(0.5 * side);
-        let pos: Vec<glam::DVec3> = agg.positions_cm.iter().map(|&x| x - com + centre).collect();
+        let pos: Vec<glam::DVec3> = agg
+            .state
+            .positions_cm
+            .iter()
+            .map(|&x| x - com + centre)
+            .collect();
         let overlapping = close_pairs(&pos, Some(side), 2.0 * r0)
             .iter()
             .any(|p| !bonded.contains(&(p.i, p.j)) && p.distance_cm < 2.0 * r0);
         if !overlapping {
-            agg.positions_cm = pos;
+            agg.state.positions_cm = pos;
             agg.box_side_cm = Some(side);
             return Ok(());
         }

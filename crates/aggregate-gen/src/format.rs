@@ -15,25 +15,19 @@ use crate::io::{read_file, write_atomically};
 /// The format version this build reads and writes. Bump it on any change of meaning or shape.
 pub const FORMAT_VERSION: u32 = 1;
 
-pub use jkr_contact::engine::ContactRecord;
+pub use jkr_contact::engine::{ContactRecord, State};
 
 /// One aggregate of identical monomers: the full dynamical state the engine needs to continue
 /// a run exactly, plus where it came from. CGS units, unit in every field name.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Aggregate {
     /// Always [`FORMAT_VERSION`] in memory; checked on read.
     pub format_version: u32,
     /// The monomer material (all monomers are identical, radius `material.r0_cm`).
     pub material: Material,
-    /// Monomer centres (cm). In a periodic box they lie in the engine's primary cell.
-    pub positions_cm: Vec<DVec3>,
-    /// Monomer velocities (cm/s).
-    pub velocities_cm_s: Vec<DVec3>,
-    /// Monomer angular velocities (rad/s).
-    pub angular_velocities_rad_s: Vec<DVec3>,
-    /// Every contact with its full history (pointers, twist, periodic image shift).
-    pub contacts: Vec<ContactRecord>,
+    /// Positions (cm; in a periodic box in the engine's primary cell), velocities (cm/s),
+    /// angular velocities (rad/s) and every contact with its full history.
+    pub state: State,
     /// Side of the cubic periodic box (cm); `None` for an open (non-periodic) aggregate.
     pub box_side_cm: Option<f64>,
     /// The RNG seed of the step that made the structure (BCCA), if any.
@@ -43,6 +37,82 @@ pub struct Aggregate {
     /// BCCA growth history (one entry per cluster size), kept for the fractal dimension.
     /// Dropped by steps that destroy the fractal structure (compression, carving).
     pub bcca_growth: Option<Vec<GrowthLevel>>,
+}
+
+/// The file layout of an [`Aggregate`] (docs/formats.md), borrowed for writing: the state's
+/// arrays are top-level keys, in this order.
+#[derive(Serialize)]
+#[serde(rename = "Aggregate")]
+struct AggregateFileRef<'a> {
+    format_version: u32,
+    material: &'a Material,
+    positions_cm: &'a [DVec3],
+    velocities_cm_s: &'a [DVec3],
+    angular_velocities_rad_s: &'a [DVec3],
+    contacts: &'a [ContactRecord],
+    box_side_cm: Option<f64>,
+    seed: Option<u64>,
+    provenance: &'a [Provenance],
+    bcca_growth: &'a Option<Vec<GrowthLevel>>,
+}
+
+/// The same layout, owned, for reading; unknown keys are refused.
+#[derive(Deserialize)]
+#[serde(rename = "Aggregate", deny_unknown_fields)]
+struct AggregateFile {
+    format_version: u32,
+    material: Material,
+    positions_cm: Vec<DVec3>,
+    velocities_cm_s: Vec<DVec3>,
+    angular_velocities_rad_s: Vec<DVec3>,
+    contacts: Vec<ContactRecord>,
+    box_side_cm: Option<f64>,
+    seed: Option<u64>,
+    provenance: Vec<Provenance>,
+    bcca_growth: Option<Vec<GrowthLevel>>,
+}
+
+impl Serialize for Aggregate {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        AggregateFileRef {
+            format_version: self.format_version,
+            material: &self.material,
+            positions_cm: &self.state.positions_cm,
+            velocities_cm_s: &self.state.velocities_cm_s,
+            angular_velocities_rad_s: &self.state.angular_velocities_rad_s,
+            contacts: &self.state.contacts,
+            box_side_cm: self.box_side_cm,
+            seed: self.seed,
+            provenance: &self.provenance,
+            bcca_growth: &self.bcca_growth,
+        }
+        .serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Aggregate {
+    fn deserialize<D: serde::Deserializer<'de>>(
+        deserializer: D,
+    ) -> std::result::Result<Self, D::Error> {
+        let f = AggregateFile::deserialize(deserializer)?;
+        Ok(Self {
+            format_version: f.format_version,
+            material: f.material,
+            state: State {
+                positions_cm: f.positions_cm,
+                velocities_cm_s: f.velocities_cm_s,
+                angular_velocities_rad_s: f.angular_velocities_rad_s,
+                contacts: f.contacts,
+            },
+            box_side_cm: f.box_side_cm,
+            seed: f.seed,
+            provenance: f.provenance,
+            bcca_growth: f.bcca_growth,
+        })
+    }
 }
 
 /// One processing step: which code, which operation, with which parameters.
@@ -100,15 +170,17 @@ struct VersionProbe {
 impl Aggregate {
     /// A fresh aggregate at rest with no contacts, no box and no history.
     pub fn at_rest(material: Material, positions_cm: Vec<DVec3>) -> Self {
-        let n = positions_cm.len();
+        Self::from_state(material, State::at_rest(positions_cm), None)
+    }
+
+    /// An aggregate of `material` holding `state`, in a periodic box of side `box_side_cm`
+    /// (`None`: open space), with no seed and no history.
+    pub fn from_state(material: Material, state: State, box_side_cm: Option<f64>) -> Self {
         Self {
             format_version: FORMAT_VERSION,
             material,
-            positions_cm,
-            velocities_cm_s: vec![DVec3::ZERO; n],
-            angular_velocities_rad_s: vec![DVec3::ZERO; n],
-            contacts: Vec::new(),
-            box_side_cm: None,
+            state,
+            box_side_cm,
             seed: None,
             provenance: Vec::new(),
             bcca_growth: None,
@@ -117,7 +189,7 @@ impl Aggregate {
 
     /// Number of monomers.
     pub fn monomers(&self) -> usize {
-        self.positions_cm.len()
+        self.state.positions_cm.len()
     }
 
     /// Serialises to the canonical bytes of the format (compact JSON and a final newline).
@@ -181,18 +253,21 @@ impl Aggregate {
             });
         }
         self.material.validate()?;
-        let n = self.positions_cm.len();
-        if self.velocities_cm_s.len() != n || self.angular_velocities_rad_s.len() != n {
+        let n = self.state.positions_cm.len();
+        if self.state.velocities_cm_s.len() != n || self.state.angular_velocities_rad_s.len() != n {
             return bad(format!(
                 "{n} positions but {} velocities and {} angular velocities",
-                self.velocities_cm_s.len(),
-                self.angular_velocities_rad_s.len()
+                self.state.velocities_cm_s.len(),
+                self.state.angular_velocities_rad_s.len()
             ));
         }
         for (name, v) in [
-            ("positions_cm", &self.positions_cm),
-            ("velocities_cm_s", &self.velocities_cm_s),
-            ("angular_velocities_rad_s", &self.angular_velocities_rad_s),
+            ("positions_cm", &self.state.positions_cm),
+            ("velocities_cm_s", &self.state.velocities_cm_s),
+            (
+                "angular_velocities_rad_s",
+                &self.state.angular_velocities_rad_s,
+            ),
         ] {
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
                 return bad(format!("{name}[{k}] is not finite"));
@@ -203,8 +278,8 @@ impl Aggregate {
                 return bad(format!("box_side_cm = {l} must be finite and > 0"));
             }
         }
-        let mut seen = HashSet::with_capacity(self.contacts.len());
-        for (k, c) in self.contacts.iter().enumerate() {
+        let mut seen = HashSet::with_capacity(self.state.contacts.len());
+        for (k, c) in self.state.contacts.iter().enumerate() {
             if !(c.i < c.j && c.j < n) {
                 return bad(format!(
                     "contact {k} joins monomers {} and {}: need i < j < {n}",
@@ -283,11 +358,11 @@ mod tests {
             })
             .collect();
         let mut agg = Aggregate::at_rest(Material::ice(), positions);
-        for (k, v) in agg.velocities_cm_s.iter_mut().enumerate() {
+        for (k, v) in agg.state.velocities_cm_s.iter_mut().enumerate() {
             *v = DVec3::new(0.1 / (k as f64 + 3.0), -1e-3 * k as f64, 1.0 / 3.0);
         }
         let e = DVec3::new(1.0, 2.0, 2.0) / 3.0;
-        agg.contacts.push(ContactRecord {
+        agg.state.contacts.push(ContactRecord {
             i: 0,
             j: 7,
             shift: [0, 0, 0],
@@ -340,17 +415,17 @@ mod tests {
     #[test]
     fn inconsistent_content_is_rejected() {
         let mut agg = sample();
-        agg.contacts[0].j = 500;
+        agg.state.contacts[0].j = 500;
         assert!(agg
             .to_json_bytes()
             .unwrap_err()
             .to_string()
             .contains("contact 0"));
         let mut agg = sample();
-        agg.velocities_cm_s.pop();
+        agg.state.velocities_cm_s.pop();
         assert!(agg.validate().is_err());
         let mut agg = sample();
-        agg.positions_cm[3].x = f64::NAN;
+        agg.state.positions_cm[3].x = f64::NAN;
         assert!(agg
             .validate()
             .unwrap_err()
@@ -365,7 +440,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("bad.json");
         let mut agg = sample();
-        agg.positions_cm[0].y = f64::INFINITY;
+        agg.state.positions_cm[0].y = f64::INFINITY;
         assert!(agg.write(&p).is_err());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }

@@ -126,9 +126,10 @@ pub fn read_lammps_data(
     }
     let mut p = BTreeMap::new();
     let mut agg = Aggregate::at_rest(material.clone(), positions);
-    agg.velocities_cm_s = velocities;
-    agg.angular_velocities_rad_s = spins;
-    agg.contacts = touching_contacts(&agg.positions_cm, None, r0, options.contact_tolerance);
+    agg.state.velocities_cm_s = velocities;
+    agg.state.angular_velocities_rad_s = spins;
+    agg.state.contacts =
+        touching_contacts(&agg.state.positions_cm, None, r0, options.contact_tolerance);
     let mut agg = renumber(options, agg, &ids, &mut p);
     p.insert("source".into(), json!(path.display().to_string()));
     p.insert(
@@ -154,7 +155,7 @@ pub fn lammps_data_string(agg: &Aggregate) -> String {
         s,
         "# aggregate-gen: N={n} material={} contacts={} box_side_cm={} ({}); units si, atom_style sphere",
         agg.material.name,
-        agg.contacts.len(),
+        agg.state.contacts.len(),
         agg.box_side_cm.map_or("none".to_string(), |l| format!("{l:e}")),
         crate::format::code_version()
     );
@@ -163,12 +164,12 @@ pub fn lammps_data_string(agg: &Aggregate) -> String {
     s.push_str("1 atom types\n\n");
     let (lo, hi): (DVec3, DVec3) = match agg.box_side_cm {
         Some(l) => {
-            let lo = crate::format::cell_origin(&agg.positions_cm, l);
+            let lo = crate::format::cell_origin(&agg.state.positions_cm, l);
             (lo / M_TO_CM, (lo + DVec3::splat(l)) / M_TO_CM)
         }
         None if n > 0 => {
             let (mut mn, mut mx) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-            for &x in &agg.positions_cm {
+            for &x in &agg.state.positions_cm {
                 mn = mn.min(x);
                 mx = mx.max(x);
             }
@@ -185,7 +186,7 @@ pub fn lammps_data_string(agg: &Aggregate) -> String {
     s.push_str("\nAtoms # sphere\n\n");
     let diameter_m = 2.0 * r0_m;
     let density = agg.material.density_g_cm3 / KG_M3_TO_G_CM3;
-    for (k, x) in agg.positions_cm.iter().enumerate() {
+    for (k, x) in agg.state.positions_cm.iter().enumerate() {
         let x = *x / M_TO_CM;
         let _ = writeln!(
             s,
@@ -198,9 +199,10 @@ pub fn lammps_data_string(agg: &Aggregate) -> String {
     }
     s.push_str("\nVelocities\n\n");
     for (k, (v, w)) in agg
+        .state
         .velocities_cm_s
         .iter()
-        .zip(&agg.angular_velocities_rad_s)
+        .zip(&agg.state.angular_velocities_rad_s)
         .enumerate()
     {
         let v = *v / M_TO_CM;
@@ -438,8 +440,8 @@ mod tests {
     fn exported_bcca() -> (Material, Aggregate, tempfile::TempDir, std::path::PathBuf) {
         let m = Material::ice();
         let mut agg = bcca(128, 9, &m).unwrap();
-        agg.velocities_cm_s[3] = DVec3::new(1.0, -2.0, 3.5);
-        agg.angular_velocities_rad_s[5] = DVec3::new(1e6, 0.0, -2e6);
+        agg.state.velocities_cm_s[3] = DVec3::new(1.0, -2.0, 3.5);
+        agg.state.angular_velocities_rad_s[5] = DVec3::new(1e6, 0.0, -2e6);
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("data.agg");
         write_lammps_data(&agg, &p).unwrap();
@@ -461,15 +463,21 @@ mod tests {
         )
         .unwrap();
         assert_eq!(back.monomers(), 128);
-        for (a, b) in agg.positions_cm.iter().zip(&back.positions_cm) {
+        for (a, b) in agg.state.positions_cm.iter().zip(&back.state.positions_cm) {
             assert!((*a - *b).length() < 1e-15 * m.r0_cm * 1e3);
         }
-        assert!((back.velocities_cm_s[3] - agg.velocities_cm_s[3]).length() < 1e-12);
+        assert!((back.state.velocities_cm_s[3] - agg.state.velocities_cm_s[3]).length() < 1e-12);
         assert_eq!(
-            back.angular_velocities_rad_s[5],
-            agg.angular_velocities_rad_s[5]
+            back.state.angular_velocities_rad_s[5],
+            agg.state.angular_velocities_rad_s[5]
         );
-        let pairs = |a: &Aggregate| a.contacts.iter().map(|c| (c.i, c.j)).collect::<Vec<_>>();
+        let pairs = |a: &Aggregate| {
+            a.state
+                .contacts
+                .iter()
+                .map(|c| (c.i, c.j))
+                .collect::<Vec<_>>()
+        };
         assert_eq!(pairs(&back), pairs(&agg));
     }
 
@@ -506,21 +514,25 @@ mod tests {
         assert_eq!(seen, (0..128).collect::<Vec<_>>());
         assert!(to_file.iter().enumerate().any(|(k, &f)| k != f));
         for (k, &f) in to_file.iter().enumerate() {
-            assert_eq!(sorted.positions_cm[k], file.positions_cm[f]);
-            assert_eq!(sorted.velocities_cm_s[k], file.velocities_cm_s[f]);
+            assert_eq!(sorted.state.positions_cm[k], file.state.positions_cm[f]);
             assert_eq!(
-                sorted.angular_velocities_rad_s[k],
-                file.angular_velocities_rad_s[f]
+                sorted.state.velocities_cm_s[k],
+                file.state.velocities_cm_s[f]
+            );
+            assert_eq!(
+                sorted.state.angular_velocities_rad_s[k],
+                file.state.angular_velocities_rad_s[f]
             );
         }
         let norm = |a: usize, b: usize| (a.min(b), a.max(b));
         let mut mapped: Vec<_> = sorted
+            .state
             .contacts
             .iter()
             .map(|c| norm(to_file[c.i], to_file[c.j]))
             .collect();
         mapped.sort_unstable();
-        let mut want: Vec<_> = file.contacts.iter().map(|c| norm(c.i, c.j)).collect();
+        let mut want: Vec<_> = file.state.contacts.iter().map(|c| norm(c.i, c.j)).collect();
         want.sort_unstable();
         assert_eq!(mapped, want);
     }

@@ -9,7 +9,7 @@
 //! use aggregate_gen::{bcca, Aggregate};
 //! use jkr_contact::Material;
 //! let agg = bcca(64, 7, &Material::ice()).unwrap();
-//! assert_eq!(agg.contacts.len(), 63);
+//! assert_eq!(agg.state.contacts.len(), 63);
 //! let info = agg.info();
 //! assert!((info.mean_coordination - 2.0 * 63.0 / 64.0).abs() < 1e-12);
 //! ```

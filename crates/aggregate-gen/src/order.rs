@@ -233,10 +233,11 @@ pub(crate) fn permuted(agg: &Aggregate, order: &[usize]) -> Aggregate {
     }
     let pick = |v: &[DVec3]| order.iter().map(|&k| v[k]).collect::<Vec<_>>();
     let mut out = agg.clone();
-    out.positions_cm = pick(&agg.positions_cm);
-    out.velocities_cm_s = pick(&agg.velocities_cm_s);
-    out.angular_velocities_rad_s = pick(&agg.angular_velocities_rad_s);
-    out.contacts = agg
+    out.state.positions_cm = pick(&agg.state.positions_cm);
+    out.state.velocities_cm_s = pick(&agg.state.velocities_cm_s);
+    out.state.angular_velocities_rad_s = pick(&agg.state.angular_velocities_rad_s);
+    out.state.contacts = agg
+        .state
         .contacts
         .iter()
         .map(|c| {
@@ -255,14 +256,14 @@ pub(crate) fn permuted(agg: &Aggregate, order: &[usize]) -> Aggregate {
             }
         })
         .collect();
-    out.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
+    out.state.contacts.sort_by_key(|c| (c.i, c.j, c.shift));
     out
 }
 
 /// `agg` renumbered in reverse Cuthill-McKee order of its contacts ([`rcm_order`],
 /// [`permuted`]), and that order.
 pub(crate) fn rcm_renumbered(agg: &Aggregate) -> (Aggregate, Vec<usize>) {
-    let edges: Vec<(usize, usize)> = agg.contacts.iter().map(|c| (c.i, c.j)).collect();
+    let edges: Vec<(usize, usize)> = agg.state.contacts.iter().map(|c| (c.i, c.j)).collect();
     let order = rcm_order(agg.monomers(), &edges);
     (permuted(agg, &order), order)
 }
@@ -282,10 +283,11 @@ pub(crate) fn renumber(
     let perm = match order {
         MonomerOrder::File => return agg,
         MonomerOrder::Rcm => {
-            let edges: Vec<(usize, usize)> = agg.contacts.iter().map(|c| (c.i, c.j)).collect();
+            let edges: Vec<(usize, usize)> =
+                agg.state.contacts.iter().map(|c| (c.i, c.j)).collect();
             rcm_order(agg.monomers(), &edges)
         }
-        MonomerOrder::Morton => morton_order(&agg.positions_cm, 2.0 * agg.material.r0_cm),
+        MonomerOrder::Morton => morton_order(&agg.state.positions_cm, 2.0 * agg.material.r0_cm),
     };
     if perm.iter().enumerate().all(|(k, &m)| k == m) {
         return agg;
@@ -373,7 +375,7 @@ mod tests {
             let t = 0.01 * k as f64;
             let e = DVec3::new(t.cos(), t.sin(), 0.0);
             let (i, j, n_i, n_j) = if a < b { (a, b, e, -e) } else { (b, a, -e, e) };
-            agg.contacts.push(ContactRecord {
+            agg.state.contacts.push(ContactRecord {
                 i,
                 j,
                 shift: [0; 3],
@@ -382,22 +384,23 @@ mod tests {
                 twist_rad: 0.1 * k as f64,
             });
         }
-        agg.contacts.sort_by_key(|c| (c.i, c.j));
+        agg.state.contacts.sort_by_key(|c| (c.i, c.j));
         agg.validate().unwrap();
         let (out, order) = rcm_renumbered(&agg);
         out.validate().unwrap();
         assert!(out
+            .state
             .contacts
             .windows(2)
             .all(|w| (w[0].i, w[0].j) < (w[1].i, w[1].j)));
-        let edges: Vec<_> = out.contacts.iter().map(|c| (c.i, c.j)).collect();
+        let edges: Vec<_> = out.state.contacts.iter().map(|c| (c.i, c.j)).collect();
         assert_eq!(bandwidth(&(0..40).collect::<Vec<_>>(), &edges), 1);
         for (k, &old) in order.iter().enumerate() {
-            assert_eq!(out.positions_cm[k], agg.positions_cm[old]);
+            assert_eq!(out.state.positions_cm[k], agg.state.positions_cm[old]);
         }
         // The same contacts keyed by the positions of their ends, pointer with each end.
         let key = |a: &Aggregate, c: &ContactRecord| {
-            let (pi, pj) = (a.positions_cm[c.i].x, a.positions_cm[c.j].x);
+            let (pi, pj) = (a.state.positions_cm[c.i].x, a.state.positions_cm[c.j].x);
             if pi < pj {
                 (
                     pi.to_bits(),
@@ -416,8 +419,8 @@ mod tests {
                 )
             }
         };
-        let mut want: Vec<_> = agg.contacts.iter().map(|c| key(&agg, c)).collect();
-        let mut got: Vec<_> = out.contacts.iter().map(|c| key(&out, c)).collect();
+        let mut want: Vec<_> = agg.state.contacts.iter().map(|c| key(&agg, c)).collect();
+        let mut got: Vec<_> = out.state.contacts.iter().map(|c| key(&out, c)).collect();
         want.sort_by(|a, b| a.partial_cmp(b).unwrap());
         got.sort_by(|a, b| a.partial_cmp(b).unwrap());
         assert_eq!(got, want);

@@ -46,23 +46,12 @@ pub(crate) fn engine_for(agg: &Aggregate, k_n: f64, dt_over_tc: f64) -> Result<E
         k_n,
         boundary,
     };
-    Engine::new(
-        &agg.material,
-        agg.positions_cm.clone(),
-        agg.velocities_cm_s.clone(),
-        agg.angular_velocities_rad_s.clone(),
-        agg.contacts.clone(),
-        config,
-    )
-    .map_err(engine_error)
+    Engine::new(&agg.material, agg.state.clone(), config).map_err(engine_error)
 }
 
 /// Copies the engine's state into `agg` (the material and history are kept).
 pub(crate) fn store_state(agg: &mut Aggregate, engine: &Engine) {
-    agg.positions_cm = engine.positions().to_vec();
-    agg.velocities_cm_s = engine.velocities().to_vec();
-    agg.angular_velocities_rad_s = engine.angular_velocities().to_vec();
-    agg.contacts = engine.contacts();
+    agg.state = engine.state();
     agg.box_side_cm = engine.box_side_cm();
 }
 
@@ -79,16 +68,18 @@ pub(crate) fn internal_kinetic_energy_erg(agg: &Aggregate, c: &MaterialConstants
     }
     let (m0, i0) = (c.m0_g, c.i0_g_cm2);
     let total: f64 = agg
+        .state
         .velocities_cm_s
         .iter()
         .map(|v| 0.5 * m0 * v.length_squared())
         .sum::<f64>()
         + agg
+            .state
             .angular_velocities_rad_s
             .iter()
             .map(|w| 0.5 * i0 * w.length_squared())
             .sum::<f64>();
-    let v_com = agg.velocities_cm_s.iter().sum::<DVec3>() / n as f64;
+    let v_com = agg.state.velocities_cm_s.iter().sum::<DVec3>() / n as f64;
     let mut internal = total - 0.5 * n as f64 * m0 * v_com.length_squared();
     if agg.box_side_cm.is_none() {
         let (omega, l) = rigid_rotation(agg, c);
@@ -101,15 +92,16 @@ pub(crate) fn internal_kinetic_energy_erg(agg: &Aggregate, c: &MaterialConstants
 /// and its total angular momentum L (orbital + spin).
 fn rigid_rotation(agg: &Aggregate, c: &MaterialConstants) -> (DVec3, DVec3) {
     let n = agg.monomers() as f64;
-    let com = agg.positions_cm.iter().sum::<DVec3>() / n;
-    let v_com = agg.velocities_cm_s.iter().sum::<DVec3>() / n;
+    let com = agg.state.positions_cm.iter().sum::<DVec3>() / n;
+    let v_com = agg.state.velocities_cm_s.iter().sum::<DVec3>() / n;
     let mut l = DVec3::ZERO;
     let mut inertia = glam::DMat3::from_diagonal(DVec3::splat(n * c.i0_g_cm2));
     for ((x, v), w) in agg
+        .state
         .positions_cm
         .iter()
-        .zip(&agg.velocities_cm_s)
-        .zip(&agg.angular_velocities_rad_s)
+        .zip(&agg.state.velocities_cm_s)
+        .zip(&agg.state.angular_velocities_rad_s)
     {
         let r = *x - com;
         l += c.m0_g * r.cross(*v - v_com) + c.i0_g_cm2 * *w;
@@ -133,8 +125,8 @@ pub(crate) fn remove_drift(agg: &mut Aggregate) {
     if n == 0 {
         return;
     }
-    let v_com = agg.velocities_cm_s.iter().sum::<DVec3>() / n as f64;
-    for v in &mut agg.velocities_cm_s {
+    let v_com = agg.state.velocities_cm_s.iter().sum::<DVec3>() / n as f64;
+    for v in &mut agg.state.velocities_cm_s {
         *v -= v_com;
     }
 }
@@ -145,12 +137,13 @@ pub(crate) fn remove_rigid_rotation(agg: &mut Aggregate, c: &MaterialConstants) 
         return;
     }
     let (omega, _) = rigid_rotation(agg, c);
-    let com = agg.positions_cm.iter().sum::<DVec3>() / agg.monomers() as f64;
+    let com = agg.state.positions_cm.iter().sum::<DVec3>() / agg.monomers() as f64;
     for ((x, v), w) in agg
+        .state
         .positions_cm
         .iter()
-        .zip(agg.velocities_cm_s.iter_mut())
-        .zip(agg.angular_velocities_rad_s.iter_mut())
+        .zip(agg.state.velocities_cm_s.iter_mut())
+        .zip(agg.state.angular_velocities_rad_s.iter_mut())
     {
         *v -= omega.cross(*x - com);
         *w -= omega;
@@ -351,12 +344,12 @@ pub(crate) fn to_centre_of_mass_frame(agg: &mut Aggregate) {
     if n == 0 || agg.box_side_cm.is_some() {
         return;
     }
-    let com = agg.positions_cm.iter().sum::<DVec3>() / n as f64;
-    let vcom = agg.velocities_cm_s.iter().sum::<DVec3>() / n as f64;
-    for x in &mut agg.positions_cm {
+    let com = agg.state.positions_cm.iter().sum::<DVec3>() / n as f64;
+    let vcom = agg.state.velocities_cm_s.iter().sum::<DVec3>() / n as f64;
+    for x in &mut agg.state.positions_cm {
         *x -= com;
     }
-    for v in &mut agg.velocities_cm_s {
+    for v in &mut agg.state.velocities_cm_s {
         *v -= vcom;
     }
 }

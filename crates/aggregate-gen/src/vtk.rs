@@ -13,7 +13,8 @@ use crate::io::write_atomically;
 pub fn vtp_string(agg: &Aggregate, with_contacts: bool) -> String {
     let n = agg.monomers();
     let lines: Vec<(usize, usize)> = if with_contacts {
-        agg.contacts
+        agg.state
+            .contacts
             .iter()
             .filter(|c| c.shift == [0, 0, 0])
             .map(|c| (c.i, c.j))
@@ -44,14 +45,14 @@ pub fn vtp_string(agg: &Aggregate, with_contacts: bool) -> String {
     }
     s.push_str("        </DataArray>\n");
     s.push_str("        <DataArray type=\"Float64\" Name=\"velocity_cm_s\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for v in &agg.velocities_cm_s {
+    for v in &agg.state.velocities_cm_s {
         let _ = writeln!(s, "          {:e} {:e} {:e}", v.x, v.y, v.z);
     }
     s.push_str("        </DataArray>\n");
     s.push_str("      </PointData>\n");
     s.push_str("      <Points>\n");
     s.push_str("        <DataArray type=\"Float64\" Name=\"position_cm\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for x in &agg.positions_cm {
+    for x in &agg.state.positions_cm {
         let _ = writeln!(s, "          {:e} {:e} {:e}", x.x, x.y, x.z);
     }
     s.push_str("        </DataArray>\n");

@@ -125,8 +125,8 @@ pub fn read_xyz(
     let n = positions.len();
     let ids: Vec<i64> = (1..=n as i64).collect();
     let mut agg = Aggregate::at_rest(material.clone(), positions);
-    agg.contacts = touching_contacts(
-        &agg.positions_cm,
+    agg.state.contacts = touching_contacts(
+        &agg.state.positions_cm,
         None,
         material.r0_cm,
         options.contact_tolerance,
@@ -158,8 +158,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(agg.monomers(), 3);
-        assert_eq!(agg.contacts.len(), 1);
-        assert_eq!(agg.positions_cm[1].x, 2e-5);
+        assert_eq!(agg.state.contacts.len(), 1);
+        assert_eq!(agg.state.positions_cm[1].x, 2e-5);
         std::fs::write(&p, "4\ncomment\nSi 0 0 0\n").unwrap();
         let e = read_xyz(
             &p,

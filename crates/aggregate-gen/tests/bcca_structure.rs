@@ -9,13 +9,17 @@ fn check_no_overlap_and_bonds(n: usize, seed: u64) {
     let agg = bcca(n, seed, &m).unwrap();
     let r0 = m.r0_cm;
     assert_eq!(agg.monomers(), n);
-    assert_eq!(agg.contacts.len(), n - 1, "exactly one bond per merge");
+    assert_eq!(
+        agg.state.contacts.len(),
+        n - 1,
+        "exactly one bond per merge"
+    );
     let bonded: std::collections::HashSet<(usize, usize)> =
-        agg.contacts.iter().map(|c| (c.i, c.j)).collect();
+        agg.state.contacts.iter().map(|c| (c.i, c.j)).collect();
     let mut min_free = f64::INFINITY;
     for i in 0..n {
         for j in i + 1..n {
-            let d = (agg.positions_cm[j] - agg.positions_cm[i]).length();
+            let d = (agg.state.positions_cm[j] - agg.state.positions_cm[i]).length();
             if bonded.contains(&(i, j)) {
                 assert!((d - 2.0 * r0).abs() < 1e-9 * r0, "bond {i}-{j} at {d}");
             } else {

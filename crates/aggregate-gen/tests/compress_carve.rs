@@ -74,13 +74,16 @@ fn continued_run_is_bit_identical() {
     partial.write(&path).unwrap();
     let (resumed, _) = compress(&Aggregate::read(&path).unwrap(), &params).unwrap();
 
-    assert_eq!(straight.positions_cm, resumed.positions_cm);
-    assert_eq!(straight.velocities_cm_s, resumed.velocities_cm_s);
+    assert_eq!(straight.state.positions_cm, resumed.state.positions_cm);
     assert_eq!(
-        straight.angular_velocities_rad_s,
-        resumed.angular_velocities_rad_s
+        straight.state.velocities_cm_s,
+        resumed.state.velocities_cm_s
     );
-    assert_eq!(straight.contacts, resumed.contacts);
+    assert_eq!(
+        straight.state.angular_velocities_rad_s,
+        resumed.state.angular_velocities_rad_s
+    );
+    assert_eq!(straight.state.contacts, resumed.state.contacts);
     assert_eq!(straight.box_side_cm, resumed.box_side_cm);
 }
 
@@ -204,9 +207,12 @@ fn both_box_motions_reach_the_target_and_continue_exactly() {
         first.max_steps = Some(3 * SEGMENT_STEPS);
         let (partial, _) = compress(&agg, &first).unwrap();
         let (resumed, _) = compress(&partial, &params).unwrap();
-        assert_eq!(straight.positions_cm, resumed.positions_cm);
-        assert_eq!(straight.velocities_cm_s, resumed.velocities_cm_s);
-        assert_eq!(straight.contacts, resumed.contacts);
+        assert_eq!(straight.state.positions_cm, resumed.state.positions_cm);
+        assert_eq!(
+            straight.state.velocities_cm_s,
+            resumed.state.velocities_cm_s
+        );
+        assert_eq!(straight.state.contacts, resumed.state.contacts);
         assert_eq!(straight.box_side_cm, resumed.box_side_cm);
     }
 }
