@@ -2,12 +2,11 @@
 //! boundaries, no periodic images, `k_n` as given (0 in collisions costs nothing).
 
 use glam::DVec3;
-use jkr_contact::engine::{Boundary, Engine, EngineConfig};
-use jkr_contact::EnergyLedger;
+use jkr_contact::engine::{Boundary, Engine, EngineConfig, State};
+use jkr_contact::{EnergyLedger, Material};
 
 use crate::error::{CollisionError, Result};
 use crate::run::Dynamics;
-use crate::scene::Scene;
 
 /// The jkr-contact engine running a collision scene.
 #[derive(Debug)]
@@ -17,22 +16,15 @@ pub(crate) struct EngineDynamics {
 }
 
 impl EngineDynamics {
-    pub(crate) fn new(scene: &Scene, k_n: f64, dt_s: f64) -> Result<Self> {
-        let state = scene.engine_state();
+    /// The engine of a scene's `state` (taken by value, not copied) in open space.
+    pub(crate) fn new(material: &Material, state: State, k_n: f64, dt_s: f64) -> Result<Self> {
         let config = EngineConfig {
             dt_s,
             k_n,
             boundary: Boundary::Open,
         };
-        let engine = Engine::new(
-            &state.material,
-            state.positions_cm,
-            state.velocities_cm_s,
-            state.angular_velocities_rad_s,
-            state.contacts,
-            config,
-        )
-        .map_err(|e| CollisionError::Engine(e.to_string()))?;
+        let engine = Engine::new(material, state, config)
+            .map_err(|e| CollisionError::Engine(e.to_string()))?;
         let ledger0 = engine.ledger();
         Ok(Self { engine, ledger0 })
     }

@@ -29,8 +29,6 @@ pub mod plot;
 mod run;
 pub mod scene;
 pub mod stopping;
-#[doc(hidden)]
-pub mod testing;
 
 pub use error::{CollisionError, Result};
 pub use measure::{ContactPoint, Measurements};

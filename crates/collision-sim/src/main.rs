@@ -65,13 +65,21 @@ fn test_pebble(args: &TestPebbleArgs) -> Result<(), CollisionError> {
             allowed: "in (0.2, 1] (above the FCC site percolation threshold)",
         });
     }
-    let p = collision_sim::testing::lattice_pebble(args.radius_r0, args.keep, args.seed);
+    let state = jkr_contact::synthetic::lattice_pebble(args.radius_r0, args.keep, args.seed);
+    if state.is_empty() {
+        return Err(CollisionError::BadParameter {
+            name: "keep",
+            value: args.keep.to_string(),
+            allowed: "a value that keeps at least one lattice site of this radius and seed",
+        });
+    }
+    let p = Aggregate::from_state(jkr_contact::Material::ice(), state, None);
     p.write(&args.out)?;
     log(&format!(
         "wrote {} ({} monomers, {} contacts)",
         args.out.display(),
         p.monomers(),
-        p.contacts.len()
+        p.state.contacts.len()
     ));
     Ok(())
 }
@@ -203,7 +211,7 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
         }
     }
     let run = collision_run(args, params)?;
-    let n = run.scene().positions_cm.len();
+    let n = run.scene().state.positions_cm.len();
     log(&format!(
         "collision-sim: {} monomers, v0 = {} cm/s, dt = {:.3e} s, seed {}, {} rayon threads -> {}",
         n,
@@ -269,7 +277,7 @@ fn write_scene(
     path: &std::path::Path,
 ) -> Result<(), CollisionError> {
     let run = collision_run(args, params)?;
-    let state = run.scene().engine_state();
+    let state = run.scene().state_file();
     let bytes = serde_json::to_vec(&state).map_err(|e| CollisionError::Io {
         path: path.to_path_buf(),
         source: e.into(),
@@ -278,8 +286,8 @@ fn write_scene(
     log(&format!(
         "collision-sim: wrote the initial state of {} monomers ({} contacts, v0 = {} cm/s, \
          seed {}) to {}",
-        state.positions_cm.len(),
-        state.contacts.len(),
+        state.state.positions_cm.len(),
+        state.state.contacts.len(),
         args.v0_cm_s,
         args.seed,
         path.display()

@@ -239,8 +239,8 @@ mod tests {
     use super::*;
     use crate::run::tests::FreeFlight;
     use crate::run::{CollisionParams, CollisionRun};
+    use crate::scene::tests::compact_pebble;
     use crate::stopping::StopRule;
-    use crate::testing::compact_pebble;
 
     fn output() -> CollisionOutput {
         let p = compact_pebble(30, 8);

@@ -287,7 +287,7 @@ impl CollisionRun {
         let rotation = random_rotation(&mut rng);
         let gap_cm = params.gap_over_r0 * constants.r0_cm;
         let scene = Scene::build(a, b, rotation, params.v0_cm_s, gap_cm)?;
-        let r_p_cm = pebble_radius_cm(&a.positions_cm);
+        let r_p_cm = pebble_radius_cm(&a.state.positions_cm);
         Ok(Self {
             scene,
             params,
@@ -314,10 +314,17 @@ impl CollisionRun {
     }
 
     /// Runs the collision on the jkr-contact engine, calling `progress` at every sample.
-    pub fn run(self, progress: impl FnMut(&Progress)) -> Result<CollisionOutput> {
+    pub fn run(mut self, progress: impl FnMut(&Progress)) -> Result<CollisionOutput> {
         let t0 = Instant::now();
-        let dynamics =
-            crate::engine::EngineDynamics::new(&self.scene, self.params.k_n, self.dt_s())?;
+        // The engine takes the scene's state by value; the run only reads the scene's labels
+        // and geometry from here on.
+        let state = std::mem::take(&mut self.scene.state);
+        let dynamics = crate::engine::EngineDynamics::new(
+            &self.scene.material,
+            state,
+            self.params.k_n,
+            self.dt_s(),
+        )?;
         self.run_with(dynamics, progress, t0)
     }
 
@@ -518,7 +525,7 @@ pub(crate) fn label_of(k: usize, n_a: usize) -> Label {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::testing::compact_pebble;
+    use crate::scene::tests::compact_pebble;
 
     /// Ballistic motion; contacts are the scene's own contacts plus every cross pair closer than
     /// 2 r0 (O(N^2), tiny tests only). Exercises the driver without the engine.
@@ -534,9 +541,10 @@ pub(crate) mod tests {
     impl FreeFlight {
         pub(crate) fn new(scene: &Scene, dt: f64) -> Self {
             Self {
-                pos: scene.positions_cm.clone(),
-                vel: scene.velocities_cm_s.clone(),
+                pos: scene.state.positions_cm.clone(),
+                vel: scene.state.velocities_cm_s.clone(),
                 own: scene
+                    .state
                     .contacts
                     .iter()
                     .map(|c| (c.i as u32, c.j as u32))

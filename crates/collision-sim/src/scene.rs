@@ -7,6 +7,7 @@ use std::collections::HashMap;
 
 use aggregate_gen::{Aggregate, ContactRecord};
 use glam::{DQuat, DVec3};
+use jkr_contact::engine::{State, StateFile};
 use jkr_contact::Material;
 use rand::RngExt;
 
@@ -30,14 +31,10 @@ pub fn random_rotation<R: rand::Rng + ?Sized>(rng: &mut R) -> DQuat {
 pub struct Scene {
     /// The common material.
     pub material: Material,
-    /// Monomer positions (cm): pebble A first (indices `0..n_a`), then pebble B.
-    pub positions_cm: Vec<DVec3>,
-    /// Monomer velocities (cm/s).
-    pub velocities_cm_s: Vec<DVec3>,
-    /// Monomer angular velocities (rad/s).
-    pub angular_velocities_rad_s: Vec<DVec3>,
-    /// Contacts inside each pebble, with history (B's indices offset by `n_a`, pointers rotated).
-    pub contacts: Vec<ContactRecord>,
+    /// The engine state in open space: pebble A's monomers first (indices `0..n_a`), then
+    /// pebble B's; the contacts inside each pebble with their history (B's indices offset by
+    /// `n_a`, pointers rotated).
+    pub state: State,
     /// Pebble label of every monomer.
     pub labels: Vec<Label>,
     /// Number of monomers in pebble A.
@@ -61,7 +58,7 @@ pub(crate) fn check_pebble(p: &Aggregate, which: &str) -> Result<(), CollisionEr
             "{which}: {n} monomer(s); a pebble needs at least 2"
         )));
     }
-    if let Some(c) = p.contacts.iter().find(|c| c.shift != [0, 0, 0]) {
+    if let Some(c) = p.state.contacts.iter().find(|c| c.shift != [0, 0, 0]) {
         return Err(CollisionError::BadPebble(format!(
             "{which}: contact {}-{} crosses a periodic boundary (shift {:?}); carve an open \
              pebble first",
@@ -69,7 +66,7 @@ pub(crate) fn check_pebble(p: &Aggregate, which: &str) -> Result<(), CollisionEr
         )));
     }
     let mut ds = DisjointSets::new(n);
-    for c in &p.contacts {
+    for c in &p.state.contacts {
         ds.union(c.i as u32, c.j as u32);
     }
     let root = ds.find(0);
@@ -106,10 +103,11 @@ impl Scene {
         }
         let r0 = a.material.r0_cm;
         let (n_a, n_b) = (a.monomers(), b.monomers());
-        let ca = centroid(&a.positions_cm);
-        let cb = centroid(&b.positions_cm);
-        let pa: Vec<DVec3> = a.positions_cm.iter().map(|&x| x - ca).collect();
+        let ca = centroid(&a.state.positions_cm);
+        let cb = centroid(&b.state.positions_cm);
+        let pa: Vec<DVec3> = a.state.positions_cm.iter().map(|&x| x - ca).collect();
         let pb: Vec<DVec3> = b
+            .state
             .positions_cm
             .iter()
             .map(|&x| rotation * (x - cb))
@@ -123,39 +121,51 @@ impl Scene {
         // Relative speed v0 with zero total momentum (±v0/2 for identical pebbles).
         let va = v0_cm_s * n_b as f64 / n_tot;
         let vb = -v0_cm_s * n_a as f64 / n_tot;
-        let vca = centroid(&a.velocities_cm_s);
-        let vcb = centroid(&b.velocities_cm_s);
+        let vca = centroid(&a.state.velocities_cm_s);
+        let vcb = centroid(&b.state.velocities_cm_s);
 
         let mut positions = Vec::with_capacity(n_a + n_b);
         positions.extend(pa.iter().map(|&x| x + DVec3::X * xa));
         positions.extend(pb.iter().map(|&x| x + DVec3::X * xb));
         let mut velocities = Vec::with_capacity(n_a + n_b);
-        velocities.extend(a.velocities_cm_s.iter().map(|&v| v - vca + DVec3::X * va));
         velocities.extend(
-            b.velocities_cm_s
+            a.state
+                .velocities_cm_s
+                .iter()
+                .map(|&v| v - vca + DVec3::X * va),
+        );
+        velocities.extend(
+            b.state
+                .velocities_cm_s
                 .iter()
                 .map(|&v| rotation * (v - vcb) + DVec3::X * vb),
         );
-        let mut omegas = a.angular_velocities_rad_s.clone();
-        omegas.extend(b.angular_velocities_rad_s.iter().map(|&w| rotation * w));
-        let mut contacts = a.contacts.clone();
-        contacts.extend(b.contacts.iter().map(|c| ContactRecord {
+        let mut omegas = a.state.angular_velocities_rad_s.clone();
+        omegas.extend(
+            b.state
+                .angular_velocities_rad_s
+                .iter()
+                .map(|&w| rotation * w),
+        );
+        let mut contacts = a.state.contacts.clone();
+        contacts.extend(b.state.contacts.iter().map(|c| ContactRecord {
             i: c.i + n_a,
             j: c.j + n_a,
-            shift: c.shift,
             n_i: (rotation * c.n_i).normalize(),
             n_j: (rotation * c.n_j).normalize(),
-            twist_rad: c.twist_rad,
+            ..*c
         }));
         let mut labels = vec![PEBBLE_A; n_a];
         labels.resize(n_a + n_b, PEBBLE_B);
         let gap = min_cross_distance(&positions[..n_a], &positions[n_a..]) - 2.0 * r0;
         Ok(Self {
             material: a.material.clone(),
-            positions_cm: positions,
-            velocities_cm_s: velocities,
-            angular_velocities_rad_s: omegas,
-            contacts,
+            state: State {
+                positions_cm: positions,
+                velocities_cm_s: velocities,
+                angular_velocities_rad_s: omegas,
+                contacts,
+            },
             labels,
             n_a,
             rotation,
@@ -164,26 +174,12 @@ impl Scene {
         })
     }
 
-    /// The scene as a jkr-contact engine state (open space): what the collision engine
-    /// starts from, and what `jkr-contact bench --state` and `compare --state` read.
-    pub fn engine_state(&self) -> jkr_contact::bench::BenchState {
-        jkr_contact::bench::BenchState {
+    /// The scene as an engine state file (open space): what `collision-sim run --write-scene`
+    /// writes and `jkr-contact bench --state` and `compare --state` read.
+    pub fn state_file(&self) -> StateFile {
+        StateFile {
             material: self.material.clone(),
-            positions_cm: self.positions_cm.clone(),
-            velocities_cm_s: self.velocities_cm_s.clone(),
-            angular_velocities_rad_s: self.angular_velocities_rad_s.clone(),
-            contacts: self
-                .contacts
-                .iter()
-                .map(|c| jkr_contact::ContactRecord {
-                    i: c.i,
-                    j: c.j,
-                    shift: c.shift,
-                    n_i: c.n_i,
-                    n_j: c.n_j,
-                    twist_rad: c.twist_rad,
-                })
-                .collect(),
+            state: self.state.clone(),
             box_side_cm: None,
         }
     }
@@ -298,8 +294,27 @@ pub(crate) fn min_cross_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::testing::compact_pebble;
     use rand_pcg::Pcg64;
+
+    /// [`jkr_contact::synthetic::compact_pebble`] as an open ice aggregate.
+    pub(crate) fn compact_pebble(n: usize, seed: u64) -> Aggregate {
+        let state = jkr_contact::synthetic::compact_pebble(n, seed);
+        Aggregate::from_state(Material::ice(), state, None)
+    }
+
+    #[test]
+    fn lattice_pebble_is_one_round_body() {
+        let state = jkr_contact::synthetic::lattice_pebble(8.0, 0.4, 1);
+        let p = Aggregate::from_state(Material::ice(), state, None);
+        check_pebble(&p, "lattice").unwrap();
+        let n = p.monomers();
+        // ~ 0.74 * 0.4 * 8^3 = 152 monomers; r_p close to the carving radius.
+        assert!((100..200).contains(&n), "{n}");
+        let rp = crate::measure::pebble_radius_cm(&p.state.positions_cm) / p.material.r0_cm;
+        assert!((6.0..9.0).contains(&rp), "r_p = {rp} r0");
+        let coord = 2.0 * p.state.contacts.len() as f64 / n as f64;
+        assert!((3.0..6.0).contains(&coord), "coordination {coord}");
+    }
 
     #[test]
     fn rotation_is_uniform_in_its_moments() {
@@ -364,29 +379,29 @@ pub(crate) mod tests {
         let rot = random_rotation(&mut rng);
         let gap = 0.05 * p.material.r0_cm;
         let sc = Scene::build(&p, &p, rot, 200.0, gap).unwrap();
-        let n = sc.positions_cm.len();
+        let n = sc.state.positions_cm.len();
         assert_eq!(
-            (n, sc.n_a, sc.contacts.len()),
-            (120, 60, 2 * p.contacts.len())
+            (n, sc.n_a, sc.state.contacts.len()),
+            (120, 60, 2 * p.state.contacts.len())
         );
         assert!(
             (sc.gap_cm - gap).abs() < 1e-6 * gap,
             "gap {} vs {gap}",
             sc.gap_cm
         );
-        let com = centroid(&sc.positions_cm);
-        let mom = centroid(&sc.velocities_cm_s);
+        let com = centroid(&sc.state.positions_cm);
+        let mom = centroid(&sc.state.velocities_cm_s);
         assert!(com.abs().max_element() < 1e-18, "{com}");
         assert!(mom.abs().max_element() < 1e-12, "{mom}");
-        let va = centroid(&sc.velocities_cm_s[..60]);
+        let va = centroid(&sc.state.velocities_cm_s[..60]);
         assert!((va - DVec3::X * 100.0).length() < 1e-12);
         // B's internal geometry is rotated rigidly: pair distances are kept.
-        let d0 = p.positions_cm[3].distance(p.positions_cm[17]);
-        let d1 = sc.positions_cm[63].distance(sc.positions_cm[77]);
+        let d0 = p.state.positions_cm[3].distance(p.state.positions_cm[17]);
+        let d1 = sc.state.positions_cm[63].distance(sc.state.positions_cm[77]);
         assert!((d0 - d1).abs() < 1e-18);
         // Pointers rotate with the pebble: still pointing from i towards j.
-        for c in &sc.contacts[p.contacts.len()..] {
-            let e = (sc.positions_cm[c.j] - sc.positions_cm[c.i]).normalize();
+        for c in &sc.state.contacts[p.state.contacts.len()..] {
+            let e = (sc.state.positions_cm[c.j] - sc.state.positions_cm[c.i]).normalize();
             assert!((c.n_i - e).length() < 1e-9);
         }
     }
@@ -396,7 +411,7 @@ pub(crate) mod tests {
         let p = compact_pebble(20, 2);
         assert!(check_pebble(&p, "pebble").is_ok());
         let mut loose = p.clone();
-        loose.contacts.retain(|c| c.j != 19 && c.i != 19);
+        loose.state.contacts.retain(|c| c.j != 19 && c.i != 19);
         let e = check_pebble(&loose, "pebble").unwrap_err().to_string();
         assert!(e.contains("not one connected body"), "{e}");
         let mut other = p.clone();

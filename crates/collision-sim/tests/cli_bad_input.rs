@@ -3,7 +3,13 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use collision_sim::testing::compact_pebble;
+use aggregate_gen::Aggregate;
+
+/// [`jkr_contact::synthetic::compact_pebble`] as an open ice aggregate.
+fn compact_pebble(n: usize, seed: u64) -> Aggregate {
+    let state = jkr_contact::synthetic::compact_pebble(n, seed);
+    Aggregate::from_state(jkr_contact::Material::ice(), state, None)
+}
 
 fn cli(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_collision-sim"))
@@ -48,7 +54,7 @@ fn disconnected_pebble_and_two_materials_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let good = compact_pebble(20, 2);
     let mut loose = good.clone();
-    loose.contacts.retain(|c| c.i != 19 && c.j != 19);
+    loose.state.contacts.retain(|c| c.i != 19 && c.j != 19);
     let mut sil = good.clone();
     sil.material = jkr_contact::Material::silicate();
     let good_p = write_pebble(tmp.path(), "good.json", &good);

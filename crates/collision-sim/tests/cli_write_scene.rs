@@ -3,8 +3,14 @@
 
 use std::process::{Command, Output};
 
-use collision_sim::testing::compact_pebble;
-use jkr_contact::bench::BenchState;
+use aggregate_gen::Aggregate;
+use jkr_contact::engine::StateFile;
+
+/// [`jkr_contact::synthetic::compact_pebble`] as an open ice aggregate.
+fn compact_pebble(n: usize, seed: u64) -> Aggregate {
+    let state = jkr_contact::synthetic::compact_pebble(n, seed);
+    Aggregate::from_state(jkr_contact::Material::ice(), state, None)
+}
 
 fn cli(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_collision-sim"))
@@ -39,12 +45,12 @@ fn write_scene_writes_the_engine_state_and_does_not_run() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!out.exists(), "--write-scene must not run the collision");
-    let st: BenchState = serde_json::from_slice(&std::fs::read(&scene).unwrap()).unwrap();
-    assert_eq!(st.positions_cm.len(), 40);
-    assert_eq!(st.contacts.len(), 2 * pebble.contacts.len());
+    let st: StateFile = serde_json::from_slice(&std::fs::read(&scene).unwrap()).unwrap();
+    assert_eq!(st.state.positions_cm.len(), 40);
+    assert_eq!(st.state.contacts.len(), 2 * pebble.state.contacts.len());
     assert_eq!(st.box_side_cm, None);
     let mean_vx = |r: std::ops::Range<usize>| {
-        st.velocities_cm_s[r.clone()]
+        st.state.velocities_cm_s[r.clone()]
             .iter()
             .map(|v| v.x)
             .sum::<f64>()
@@ -55,16 +61,14 @@ fn write_scene_writes_the_engine_state_and_does_not_run() {
     assert!((va - vb - 100.0).abs() < 1e-9, "va {va} vb {vb}");
     assert!((va + vb).abs() < 1e-9, "va {va} vb {vb}");
     let c = st.material.constants().unwrap();
+    let n_contacts = st.state.contacts.len();
     let e = jkr_contact::Engine::new(
         &st.material,
-        st.positions_cm.clone(),
-        st.velocities_cm_s.clone(),
-        st.angular_velocities_rad_s.clone(),
-        st.contacts.clone(),
+        st.state,
         jkr_contact::EngineConfig::with_default_dt(&c, 0.0, jkr_contact::Boundary::Open),
     )
     .unwrap();
-    assert_eq!(e.contact_count(), st.contacts.len());
+    assert_eq!(e.contact_count(), n_contacts);
 }
 
 /// Bad input with --write-scene: refused naming the value, no file left behind.

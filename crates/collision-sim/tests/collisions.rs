@@ -2,8 +2,20 @@
 //! rayon thread counts and a smoke grid in v0. Heavier checks are `#[ignore]`d; run them with
 //! `cargo test -p collision-sim --release --test collisions -- --ignored`.
 
-use collision_sim::testing::{compact_pebble, lattice_pebble};
+use aggregate_gen::Aggregate;
 use collision_sim::{CollisionOutput, CollisionParams, CollisionRun, StopRule};
+
+/// [`jkr_contact::synthetic::compact_pebble`] as an open ice aggregate.
+fn compact_pebble(n: usize, seed: u64) -> Aggregate {
+    let state = jkr_contact::synthetic::compact_pebble(n, seed);
+    Aggregate::from_state(jkr_contact::Material::ice(), state, None)
+}
+
+/// [`jkr_contact::synthetic::lattice_pebble`] as an open ice aggregate.
+fn lattice_pebble(radius_r0: f64, keep: f64, seed: u64) -> Aggregate {
+    let state = jkr_contact::synthetic::lattice_pebble(radius_r0, keep, seed);
+    Aggregate::from_state(jkr_contact::Material::ice(), state, None)
+}
 
 fn collide(n: usize, v0: f64, seed: u64, stop: StopRule) -> CollisionOutput {
     let p = compact_pebble(n, 42);
