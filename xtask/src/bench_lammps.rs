@@ -146,7 +146,7 @@ pub fn median_spread(v: &[f64]) -> (f64, f64, f64) {
     if s.is_empty() {
         return (f64::NAN, f64::NAN, f64::NAN);
     }
-    let med = jkr_contact::bench::median(&mut s);
+    let med = crate::stats::median(&mut s);
     (med, s[0], s[s.len() - 1])
 }
 

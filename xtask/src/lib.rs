@@ -5,4 +5,5 @@
 
 pub mod bench;
 pub mod bench_lammps;
+mod stats;
 pub mod sweep;
