@@ -116,3 +116,59 @@ impl Engine {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The state file is flat, in the order material, positions, velocities, spins, contacts,
+    /// box side; reading ignores other keys (an aggregate file is a state file) and takes
+    /// absent contacts and box side as none.
+    #[test]
+    fn state_file_layout_and_lenient_reading() {
+        let f = StateFile {
+            material: Material::ice(),
+            state: State {
+                contacts: vec![ContactRecord::fresh(0, 1, [0, 0, 0], DVec3::X)],
+                ..State::at_rest(vec![DVec3::ZERO, DVec3::X])
+            },
+            box_side_cm: None,
+        };
+        let text = serde_json::to_string(&f).unwrap();
+        let keys = [
+            "\"material\"",
+            "\"positions_cm\"",
+            "\"velocities_cm_s\"",
+            "\"angular_velocities_rad_s\"",
+            "\"contacts\"",
+            "\"box_side_cm\"",
+        ];
+        let at: Vec<usize> = keys.iter().map(|k| text.find(k).unwrap()).collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{text}");
+        assert_eq!(serde_json::from_str::<StateFile>(&text).unwrap(), f);
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("contacts");
+        o.remove("box_side_cm");
+        o.insert("format_version".into(), 1.into());
+        let back: StateFile = serde_json::from_value(v).unwrap();
+        assert!(back.state.contacts.is_empty() && back.box_side_cm.is_none());
+        assert_eq!(back.state.positions_cm, f.state.positions_cm);
+    }
+
+    /// `state()` and `into_state()` export what `new` was given (two touching monomers at
+    /// rest: the fresh contact appears in the export).
+    #[test]
+    fn state_round_trips_through_the_engine() {
+        let m = Material::ice();
+        let c = m.constants().unwrap();
+        let d = 2.0 * c.r0_cm - c.delta_0_cm;
+        let s = State::at_rest(vec![DVec3::ZERO, DVec3::new(d, 0.0, 0.0)]);
+        let config = EngineConfig::with_default_dt(&c, 0.0, super::super::Boundary::Open);
+        let e = Engine::new(&m, s.clone(), config).unwrap();
+        let out = e.state();
+        assert_eq!(out.positions_cm, s.positions_cm);
+        assert_eq!(out.contacts.len(), 1);
+        assert_eq!(e.into_state(), out);
+    }
+}
