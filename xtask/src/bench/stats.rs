@@ -9,8 +9,22 @@ pub(crate) fn median_spread(v: &[f64]) -> (f64, f64, f64) {
     if s.is_empty() {
         return (f64::NAN, f64::NAN, f64::NAN);
     }
-    let med = jkr_contact::bench::median(&mut s);
+    let med = median(&mut s);
     (med, s[0], s[s.len() - 1])
+}
+
+/// The median of `v` (NaN if empty); sorts `v` (NaNs last).
+pub(crate) fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
 }
 
 /// The median of `v` as JSON, null when nothing was measured.
@@ -64,6 +78,14 @@ pub(crate) fn print_json(out: &Value) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Middle value, or the mean of the two middle values; NaN for no value.
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(&mut []).is_nan());
+    }
 
     #[test]
     fn numbers_or_dashes() {

@@ -38,6 +38,7 @@ mod particles;
 mod periodic;
 mod pipeline;
 mod setup;
+mod state;
 mod step;
 #[cfg(test)]
 mod tests;
@@ -46,6 +47,7 @@ pub use config::{
     Boundary, BoxMotion, ContactRecord, EngineConfig, EngineError, DEFAULT_DT_OVER_TC,
     MAX_DT_OVER_TC, MAX_INITIAL_OVERLAP_OVER_DELTA0,
 };
+pub use state::{State, StateFile};
 
 use crate::{Material, MaterialConstants};
 use observe::{Counters, Tallies};

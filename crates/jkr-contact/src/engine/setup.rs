@@ -26,7 +26,7 @@ impl Engine {
     /// `contacts` carries existing contacts with their history; pairs that touch
     /// (delta >= 0) but are not listed become fresh contacts. Periodic positions outside
     /// [0, L) are wrapped (with the contacts' shifts adjusted).
-    pub fn new(
+    pub(crate) fn from_parts(
         material: &Material,
         positions: Vec<DVec3>,
         velocities: Vec<DVec3>,

@@ -78,11 +78,11 @@ fn fused_run_matches_single_steps_open() {
     let m = Material::ice();
     let c = m.constants().unwrap();
     let make = || {
-        let (pos, vel) = crate::bench::random_aggregate(&m, 3000, 5, 0.3, 300.0).unwrap();
+        let (pos, vel) = crate::synthetic::random_aggregate(&m, 3000, 5, 0.3, 300.0).unwrap();
         let n = pos.len();
         let w = vec![DVec3::new(1.0, -2.0, 0.5) * (300.0 / c.r0_cm); n];
         let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
-        Engine::new(&m, pos, vel, w, vec![], cfg).unwrap()
+        Engine::from_parts(&m, pos, vel, w, vec![], cfg).unwrap()
     };
     let a = run_matches_steps(&make, 300);
     assert!(a.6 > 1, "no rebuild during the run");
@@ -101,11 +101,11 @@ fn pipelined_ring_matches_single_steps() {
     // marks every contact).
     for factor in [2.0, 0.0, 1e12] {
         let make = || {
-            let (pos, vel) = crate::bench::random_aggregate(&m, 9000, 8, 0.01, 600.0).unwrap();
+            let (pos, vel) = crate::synthetic::random_aggregate(&m, 9000, 8, 0.01, 600.0).unwrap();
             let n = pos.len();
             let w = vec![DVec3::new(-0.5, 1.0, 2.0) * (300.0 / c.r0_cm); n];
             let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Open);
-            let mut e = Engine::new(&m, pos, vel, w, vec![], cfg).unwrap();
+            let mut e = Engine::from_parts(&m, pos, vel, w, vec![], cfg).unwrap();
             // The ring from the first rebuild on (the pair list is the same either way).
             e.pipe.ring_min_pairs = 0;
             e.pipe.drift_bound_factor = factor;
@@ -145,7 +145,7 @@ fn fused_run_matches_single_steps_periodic() {
             let side = k as f64 * a;
             let n = pos.len();
             let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: side });
-            let mut e = Engine::new(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
+            let mut e = Engine::from_parts(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
             e.set_box_motion(motion).unwrap();
             e.set_box_side(side, -2000.0).unwrap();
             e

@@ -1,22 +1,97 @@
-//! Test helpers shared by the unit tests, the integration tests and the sweep's smoke tests.
-//! Not part of the stable API.
+//! Seeded synthetic aggregates for tests, benchmarks and the `collision-sim test-pebble`
+//! command: a random particle-cluster walk ([`random_aggregate`]), a compact sequential
+//! pebble ([`compact_pebble`]) and a near-spherical FCC lattice pebble ([`lattice_pebble`]).
+//! Their RNG sequences are fixed: the same arguments give bit-identical aggregates.
 
 use std::collections::HashMap;
 
-use aggregate_gen::{Aggregate, ContactRecord};
 use glam::DVec3;
-use jkr_contact::Material;
-use rand::RngExt;
+use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
+
+use crate::engine::{ContactRecord, EngineError, State};
+use crate::Material;
+
+/// A seeded random particle-cluster aggregate: each new monomer is attached at the equilibrium
+/// distance 2 r0 - delta_0 to a parent, mostly the previous monomer (a random walk) and with
+/// probability `branch_probability` a random earlier one (branches). Candidates overlapping any
+/// other monomer deeper than delta = 0 are redrawn, so the contact graph is a tree plus a few
+/// accidental touches. Monomers get random velocities of rms `v_rms_cm_s` per component.
+pub fn random_aggregate(
+    material: &Material,
+    n: usize,
+    seed: u64,
+    branch_probability: f64,
+    v_rms_cm_s: f64,
+) -> Result<(Vec<DVec3>, Vec<DVec3>), EngineError> {
+    let c = material.constants()?;
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let bond = 2.0 * c.r0_cm - c.delta_0_cm;
+    let cell = 2.0 * c.r0_cm;
+    let key = |p: DVec3| {
+        let q = (p / cell).floor();
+        (q.x as i64, q.y as i64, q.z as i64)
+    };
+    let mut grid: HashMap<(i64, i64, i64), Vec<usize>> = HashMap::new();
+    let mut pos: Vec<DVec3> = Vec::with_capacity(n);
+    if n > 0 {
+        pos.push(DVec3::ZERO);
+        grid.entry(key(DVec3::ZERO)).or_default().push(0);
+    }
+    while pos.len() < n {
+        let parent = if rng.random::<f64>() < branch_probability {
+            rng.random_range(0..pos.len())
+        } else {
+            pos.len() - 1
+        };
+        for _ in 0..64 {
+            let z: f64 = rng.random_range(-1.0..1.0);
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let s = (1.0 - z * z).sqrt();
+            let cand = pos[parent] + bond * DVec3::new(s * phi.cos(), s * phi.sin(), z);
+            let (kx, ky, kz) = key(cand);
+            let mut ok = true;
+            'search: for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        if let Some(list) = grid.get(&(kx + dx, ky + dy, kz + dz)) {
+                            for &m in list {
+                                if m != parent && (pos[m] - cand).length() < 2.0 * c.r0_cm {
+                                    ok = false;
+                                    break 'search;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            if ok {
+                grid.entry(key(cand)).or_default().push(pos.len());
+                pos.push(cand);
+                break;
+            }
+        }
+    }
+    let vel = (0..n)
+        .map(|_| {
+            let g = |rng: &mut Pcg64| {
+                // Sum of 3 uniforms: roughly normal, unit variance.
+                (rng.random::<f64>() + rng.random::<f64>() + rng.random::<f64>() - 1.5) * 2.0
+            };
+            DVec3::new(g(&mut rng), g(&mut rng), g(&mut rng)) * v_rms_cm_s
+        })
+        .collect();
+    Ok((pos, vel))
+}
 
 /// A compact random pebble built by sequential random contact: each new monomer touches a
 /// random existing one (biased to the centre) in a random direction, at the JKR equilibrium
 /// spacing, and is kept only if it is clear of every other monomer. Contacts are fresh
-/// records, so the pebble is one connected tree (test pebbles only).
-pub fn compact_pebble(n: usize, seed: u64) -> Aggregate {
+/// records, so the pebble is one connected tree (test pebbles only). Ice monomers, at rest.
+pub fn compact_pebble(n: usize, seed: u64) -> State {
     let m = Material::ice();
     let r0 = m.r0_cm;
-    let delta0 = m.constants().unwrap().delta_0_cm;
+    let delta0 = ice_delta_0_cm();
     let mut rng = Pcg64::new(seed as u128, 0xc011_1510);
     let mut pos = vec![DVec3::ZERO];
     let mut contacts = Vec::new();
@@ -69,20 +144,22 @@ pub fn compact_pebble(n: usize, seed: u64) -> Aggregate {
         grid.entry(key).or_default().push(j);
         pos.push(x);
     }
-    let mut agg = Aggregate::at_rest(m, pos);
-    agg.contacts = contacts;
-    agg
+    State {
+        contacts,
+        ..State::at_rest(pos)
+    }
 }
 
 /// A near-spherical test pebble: the sites of an FCC lattice with nearest-neighbour spacing
 /// 2 r0 - delta_0 (JKR equilibrium, so it starts at rest) inside a sphere of `radius_r0` r0,
 /// each kept with probability `keep` (filling factor ~ 0.74 keep; above the FCC site
 /// percolation threshold 0.198 the kept sites form one giant cluster), every nearest-neighbour
-/// pair a fresh contact, and only the largest connected component kept.
-pub fn lattice_pebble(radius_r0: f64, keep: f64, seed: u64) -> Aggregate {
+/// pair a fresh contact, and only the largest connected component kept (none when no site
+/// is kept). Ice monomers, at rest.
+pub fn lattice_pebble(radius_r0: f64, keep: f64, seed: u64) -> State {
     let m = Material::ice();
     let r0 = m.r0_cm;
-    let d = 2.0 * r0 - m.constants().unwrap().delta_0_cm;
+    let d = 2.0 * r0 - ice_delta_0_cm();
     let a = d * std::f64::consts::SQRT_2; // cubic cell side
     let radius = radius_r0 * r0;
     let kmax = (radius / a).ceil() as i64 + 1;
@@ -138,7 +215,7 @@ pub fn lattice_pebble(radius_r0: f64, keep: f64, seed: u64) -> Aggregate {
         }
     }
     // Largest component only.
-    let mut ds = crate::outcome::DisjointSets::new(sites.len());
+    let mut ds = DisjointSets::new(sites.len());
     for &(i, j) in &pairs {
         ds.union(i as u32, j as u32);
     }
@@ -150,8 +227,10 @@ pub fn lattice_pebble(radius_r0: f64, keep: f64, seed: u64) -> Aggregate {
     let best = count
         .iter()
         .max_by_key(|&(&r, &c)| (c, std::cmp::Reverse(r)))
-        .map(|(&r, _)| r)
-        .expect("at least one site");
+        .map(|(&r, _)| r);
+    let Some(best) = best else {
+        return State::default();
+    };
     let mut new_index = vec![usize::MAX; sites.len()];
     let mut pos = Vec::new();
     for (k, &x) in sites.iter().enumerate() {
@@ -168,25 +247,53 @@ pub fn lattice_pebble(radius_r0: f64, keep: f64, seed: u64) -> Aggregate {
             ContactRecord::fresh(ni, nj, [0, 0, 0], (pos[nj] - pos[ni]).normalize())
         })
         .collect();
-    let mut agg = Aggregate::at_rest(m, pos);
-    agg.contacts = contacts;
-    agg
+    State {
+        contacts,
+        ..State::at_rest(pos)
+    }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+/// delta_0 of ice (cm): the equilibrium compression the test pebbles are built at.
+fn ice_delta_0_cm() -> f64 {
+    // The built-in ice material is valid, so its constants exist; NaN would only make the
+    // pebble empty, never panic.
+    Material::ice()
+        .constants()
+        .map_or(f64::NAN, |c| c.delta_0_cm)
+}
 
-    #[test]
-    fn lattice_pebble_is_one_round_body() {
-        let p = lattice_pebble(8.0, 0.4, 1);
-        crate::scene::check_pebble(&p, "lattice").unwrap();
-        let n = p.monomers();
-        // ~ 0.74 * 0.4 * 8^3 = 152 monomers; r_p close to the carving radius.
-        assert!((100..200).contains(&n), "{n}");
-        let rp = crate::measure::pebble_radius_cm(&p.positions_cm) / p.material.r0_cm;
-        assert!((6.0..9.0).contains(&rp), "r_p = {rp} r0");
-        let coord = 2.0 * p.contacts.len() as f64 / n as f64;
-        assert!((3.0..6.0).contains(&coord), "coordination {coord}");
+/// Union-find with union by size and path halving, for [`lattice_pebble`]'s largest component.
+struct DisjointSets {
+    parent: Vec<u32>,
+    size: Vec<u32>,
+}
+
+impl DisjointSets {
+    fn new(n: usize) -> Self {
+        Self {
+            parent: (0..n as u32).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let p = self.parent[x as usize];
+            self.parent[x as usize] = self.parent[p as usize];
+            x = self.parent[x as usize];
+        }
+        x
+    }
+
+    fn union(&mut self, a: u32, b: u32) {
+        let (mut ra, mut rb) = (self.find(a), self.find(b));
+        if ra == rb {
+            return;
+        }
+        if self.size[ra as usize] < self.size[rb as usize] {
+            std::mem::swap(&mut ra, &mut rb);
+        }
+        self.parent[rb as usize] = ra;
+        self.size[ra as usize] += self.size[rb as usize];
     }
 }
