@@ -17,22 +17,11 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// Known import edges (from, to), workspace-relative, tolerated until their fix is merged.
-/// Each entry must still exist: a stale entry fails the test, so it gets deleted.
-const ALLOWED_EDGES: &[(&str, &str)] = &[
-];
-
 /// The most lines any library or xtask source file may have.
 const MAX_LINES: usize = 800;
 /// The stricter limit under `crates/jkr-contact/src/engine/`, the physics hot path.
 const MAX_LINES_ENGINE: usize = 500;
 const ENGINE_DIR: &str = "crates/jkr-contact/src/engine/";
-
-/// Today's files over their limit, to be split; a file that is back within its limit (or gone)
-/// must be removed from this list.
-const ALLOWED_LONG_FILES: &[&str] = &[
-    "crates/jkr-contact/src/engine/mod.rs",
-];
 
 type Graph = BTreeMap<String, BTreeSet<String>>;
 
@@ -704,23 +693,12 @@ fn no_import_circles_between_files() {
         "files in no module tree: {unreached:?}"
     );
 
-    let mut stale = Vec::new();
-    for (from, to) in ALLOWED_EDGES {
-        let present = graph.get_mut(*from).is_some_and(|tos| tos.remove(*to));
-        if !present {
-            stale.push(format!("{from} -> {to}"));
-        }
-    }
     let cycles = describe_cycles(&graph);
     assert!(
         cycles.is_empty(),
         "files that import each other (move the shared item to a file of its own or to the \
          lower of them):\n  {}",
         cycles.join("\n  ")
-    );
-    assert!(
-        stale.is_empty(),
-        "ALLOWED_EDGES entries no longer needed, delete them: {stale:?}"
     );
 }
 
@@ -733,7 +711,6 @@ fn no_file_exceeds_its_line_limit() {
         rs_files(&e.unwrap().path().join("src"), &mut files);
     }
     let mut too_long = Vec::new();
-    let mut over: BTreeSet<String> = BTreeSet::new();
     for file in &files {
         let rel = file.strip_prefix(&root).unwrap().display().to_string();
         let lines = std::fs::read_to_string(file).unwrap().lines().count();
@@ -743,24 +720,13 @@ fn no_file_exceeds_its_line_limit() {
             MAX_LINES
         };
         if lines > limit {
-            over.insert(rel.clone());
-            if !ALLOWED_LONG_FILES.contains(&rel.as_str()) {
-                too_long.push(format!("{rel}: {lines} lines > {limit}"));
-            }
+            too_long.push(format!("{rel}: {lines} lines > {limit}"));
         }
     }
     too_long.sort();
     assert!(
         too_long.is_empty(),
         "files over their line limit (split them): {too_long:?}"
-    );
-    let stale: Vec<&&str> = ALLOWED_LONG_FILES
-        .iter()
-        .filter(|f| !over.contains(**f))
-        .collect();
-    assert!(
-        stale.is_empty(),
-        "ALLOWED_LONG_FILES entries now within their limit (or gone), delete them: {stale:?}"
     );
 }
 

@@ -19,17 +19,24 @@
 //! monomer moved more than half the skin since the last build (the rebuild's merge and search
 //! buffers are released afterwards, halving the memory held between rebuilds).
 //!
-//! Layout: one [`Engine`] of sub-structs (state), its `impl` blocks spread over phase files
-//! (algorithms): `setup` (construction, validation), `pair_list` (pair records, rebuild, CSR
-//! index; `neighbors` finds the candidates), `kernel` (the pair pass's per-pair work),
-//! `loads` (per-monomer sums), `integrator` (half kicks), `step` (the passes of a step),
-//! `pipeline` (the one-thread pipelined pass and its load ring), `periodic` (the box),
-//! `observe` (accessors, ledger, virial), `parallel` (threading, no physics).
+//! Layout: state apart from algorithms. The [`Engine`] is a struct of sub-structs, each
+//! defined in a data file that imports no phase file: `particles` (per-monomer arrays),
+//! `pair_list` (pair records, loads, CSR index), `ring` (the pipelined pass's buffers),
+//! `periodic` (the box, the one separation formula), `tallies` (energy accumulators,
+//! counters), `state` (the public [`State`] handed in and out). Its `impl` blocks are spread
+//! over phase files: `setup` (construction, validation), `rebuild` (pair-list rebuild;
+//! `neighbors` finds the candidates), `kernel` (the pair pass's per-pair work), `loads`
+//! (per-monomer sums), `integrator` (half kicks), `step` (the passes of a step), `pipeline`
+//! (the one-thread pipelined pass), `box_motion` (the moving box), `observe` (accessors,
+//! ledger, virial, memory), `parallel` (threading, no physics). No two files import each
+//! other (`tests/tests/module_graph.rs`).
 
+mod box_motion;
 mod config;
 mod integrator;
 mod kernel;
 mod loads;
+mod memory;
 mod neighbors;
 mod observe;
 mod pair_list;
@@ -37,9 +44,12 @@ mod parallel;
 mod particles;
 mod periodic;
 mod pipeline;
+mod rebuild;
+mod ring;
 mod setup;
 mod state;
 mod step;
+mod tallies;
 #[cfg(test)]
 mod tests;
 
@@ -50,11 +60,11 @@ pub use config::{
 pub use state::{State, StateFile};
 
 use crate::{Material, MaterialConstants};
-use observe::{Counters, Tallies};
 use pair_list::PairList;
 use particles::Particles;
 use periodic::PeriodicBox;
-use pipeline::Pipeline;
+use ring::Pipeline;
+use tallies::{Counters, Tallies};
 
 /// The particle engine. See the crate documentation for an example.
 ///

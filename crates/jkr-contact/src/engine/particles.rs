@@ -3,7 +3,7 @@
 
 use glam::{DQuat, DVec3};
 
-use super::observe::vec_bytes;
+use super::memory::vec_bytes;
 
 /// Per-monomer sums of the pair loads.
 #[derive(Debug, Clone, Copy, Default)]

@@ -8,11 +8,11 @@ use super::config::{
     MAX_INITIAL_OVERLAP_OVER_DELTA0,
 };
 use super::kernel::{damping_force, evaluate, pair_ctx};
-use super::observe::{Counters, Tallies};
 use super::pair_list::{Pair, PairList, PairLoad};
 use super::particles::Particles;
 use super::periodic::{separation, PeriodicBox};
-use super::pipeline::Pipeline;
+use super::ring::Pipeline;
+use super::tallies::{Counters, Tallies};
 use super::Engine;
 use crate::pair::{self, ContactState};
 use crate::Material;

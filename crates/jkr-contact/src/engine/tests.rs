@@ -145,7 +145,8 @@ fn fused_run_matches_single_steps_periodic() {
             let side = k as f64 * a;
             let n = pos.len();
             let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: side });
-            let mut e = Engine::from_parts(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
+            let mut e =
+                Engine::from_parts(&m, pos, vel, vec![DVec3::ZERO; n], vec![], cfg).unwrap();
             e.set_box_motion(motion).unwrap();
             e.set_box_side(side, -2000.0).unwrap();
             e
