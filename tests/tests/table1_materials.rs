@@ -35,7 +35,7 @@ fn presets_are_table_1_in_cgs() {
 
 /// Paper Eq. 1 (E_roll = 6 pi^2 gamma r0 xi_crit) is the same number in jkr-contact's constants
 /// and in contact-model's compressive strength (Eq. 5), whose phi -> 0 limit is
-/// (E_roll / r0^3) phi^3 (Kataoka et al. 2013; physics.md §3.3): one source of truth.
+/// (E_roll / r0^3) phi^3 (Kataoka et al. 2013; docs/physics.md §3.3): one source of truth.
 #[test]
 fn rolling_energy_is_shared_by_engine_and_model() {
     for m in [Material::ice(), Material::silicate()] {

@@ -2,7 +2,7 @@
 //! `cargo run --release -p aggregate-gen --example compress_calibration -- N SEED PHI OUTDIR RATE...`
 //! writes OUTDIR/pressure_N{N}_s{SEED}_cv{RATE}_dt{DT}[_affine].csv and prints wall times.
 //! Environment: `DT=0.1` (time step in t_c; default the engine's 0.05), `MOTION=affine`
-//! (physics.md 3.1 option B; default moving images).
+//! (docs/physics.md 3.1 option B; default moving images).
 use std::path::PathBuf;
 use std::time::Instant;
 

@@ -89,7 +89,7 @@ pub struct FractalFit {
 }
 
 /// Fits log a_g = (1/D_f) log n + c by least squares over the levels with
-/// n >= [`FRACTAL_FIT_MIN_MONOMERS`] (physics.md §4: the slope is 1/D_f). a_g is the noisy
+/// n >= [`FRACTAL_FIT_MIN_MONOMERS`] (docs/physics.md §4: the slope is 1/D_f). a_g is the noisy
 /// variable and n is exact, hence this regression direction. `None` with fewer than 2 levels.
 pub fn fractal_fit(levels: &[GrowthLevel], r0_cm: f64) -> Option<FractalFit> {
     let pts: Vec<(f64, f64)> = levels

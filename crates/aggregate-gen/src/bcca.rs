@@ -1,9 +1,9 @@
-//! Ballistic cluster-cluster aggregation (BCCA), physics.md §4.
+//! Ballistic cluster-cluster aggregation (BCCA), docs/physics.md §4.
 //!
 //! Hierarchical: 2^k monomers, at every level the equal-size clusters are paired at random,
 //! each pair gets independent uniformly random orientations, an isotropic approach direction
 //! and an impact parameter uniform over the disk of radius R1 + R2 (R = max extent + r0,
-//! physics.md A10). Cluster 2 moves in a straight line until the first monomer-monomer touch
+//! docs/physics.md A10). Cluster 2 moves in a straight line until the first monomer-monomer touch
 //! (hit-and-stick); misses are redrawn. Every merge makes exactly one bond, so the result has
 //! N - 1 contacts.
 //!
@@ -103,7 +103,7 @@ pub fn bcca_with_progress(
                 (x.min(y), x.max(y))
             };
             // The clusters are rigid until the engine runs, so the body-fixed pointers still
-            // lie on the centre line (physics.md §1.3, n_i = e, n_j = -e).
+            // lie on the centre line (docs/physics.md §1.3, n_i = e, n_j = -e).
             let e = (final_positions[j] - final_positions[i]).normalize();
             ContactRecord::fresh(i, j, [0, 0, 0], e)
         })
@@ -138,7 +138,7 @@ fn merge_pair(
     rng: &mut Pcg64,
     caster: &mut RayCaster,
 ) -> (Vec<u32>, (u32, u32), u64) {
-    // physics.md §4 2a: independent random orientation of each cluster about its centre.
+    // docs/physics.md §4 2a: independent random orientation of each cluster about its centre.
     let body_a = oriented_about_com(positions, &a, random_rotation(rng));
     let body_b = oriented_about_com(positions, &b, random_rotation(rng));
     let bound_a = bounding_radius(&body_a) + r0;

@@ -1,4 +1,4 @@
-//! Carving the pebble out of a compressed periodic cell (paper §2.2; physics.md §5.4):
+//! Carving the pebble out of a compressed periodic cell (paper §2.2; docs/physics.md §5.4):
 //! the sphere inscribed in the cell (radius L/2), or, with the eight-cell merge, the sphere of
 //! radius L inscribed in the 2 x 2 x 2 tiling; then relaxation with k_n = 0.1 and removal of
 //! every monomer not connected to the main body.
@@ -84,7 +84,7 @@ pub fn carve_with_progress(
         // monomers up to 7 N apart and the engine's reads of them miss the cache. In reverse
         // Cuthill-McKee order every partner lies within ~1100 indices: undamped steps of the
         // 68k-monomer pebble take 0.82 of the time, a 400-step collision 0.95 with its
-        // set-up, the damped relaxation 0.96 (docs/performance.md, issue 8 sixth round); the
+        // set-up, the damped relaxation 0.96 (docs/performance.md, "RCM numbering"); the
         // relaxed pebble is the same (68568 kept, same E_kin digits). A single cell keeps
         // the BCCA numbering, cluster by cluster, which is as fast at ~9k monomers.
         sphere = rcm_renumbered(&sphere).0;

@@ -1,4 +1,4 @@
-//! Compression in a shrinking periodic box (physics.md §3.1, Kataoka et al. 2013;
+//! Compression in a shrinking periodic box (docs/physics.md §3.1, Kataoka et al. 2013;
 //! Tatsuuma et al. 2023), with the virial pressure recorded against the filling factor
 //! (§3.2) and a final relaxation at fixed box with k_n = 0.1.
 //!
@@ -40,7 +40,7 @@ pub const PHI_MAX: f64 = std::f64::consts::SQRT_2 * PI / 6.0;
 /// box, so large cells need far slower rates (measured; see the docs).
 pub const DEFAULT_STRAIN_RATE: f64 = 5e-5;
 
-/// Default box motion of [`compress`]: affine (physics.md 3.1 option B). It reproduces the
+/// Default box motion of [`compress`]: affine (docs/physics.md 3.1 option B). It reproduces the
 /// moving-image P(phi) at the slowest calibrated rate (N = 1024) and, unlike moving images, its
 /// P(phi) at the default rate does not depend on N (1024 vs 16384, docs/validation.md).
 pub const DEFAULT_BOX_MOTION: BoxMotion = BoxMotion::Affine;
@@ -67,11 +67,11 @@ pub struct CompressParams {
     pub k_n: f64,
     /// Time step in units of t_c.
     pub dt_over_tc: f64,
-    /// Initial box side of an open input, in units of its diameter 2 a_c (physics.md §3.1:
+    /// Initial box side of an open input, in units of its diameter 2 a_c (docs/physics.md §3.1:
     /// "comparable to the aggregate's diameter"). Enlarged by 2% steps until no two
     /// non-bonded monomers overlap through the periodic images.
     pub initial_box_over_diameter: f64,
-    /// Width of the pressure averaging windows in ln phi (physics.md §3.2: ~0.01).
+    /// Width of the pressure averaging windows in ln phi (docs/physics.md §3.2: ~0.01).
     pub pressure_window_ln_phi: f64,
     /// Steps between pressure samples.
     pub sample_every_steps: u64,
@@ -431,8 +431,8 @@ pub fn compress_with_progress(
     p.insert(
         "method".into(),
         json!(match params.box_motion {
-            BoxMotion::MovingImages => "moving images (physics.md 3.1 option A)",
-            BoxMotion::Affine => "affine rescaling (physics.md 3.1 option B)",
+            BoxMotion::MovingImages => "moving images (docs/physics.md 3.1 option A)",
+            BoxMotion::Affine => "affine rescaling (docs/physics.md 3.1 option B)",
         }),
     );
     record_relaxation(
@@ -455,7 +455,7 @@ pub fn compress_with_progress(
 }
 
 /// The engine's virial pressure less the centre-of-mass term N m0 |V|^2 / (3 L^3): the
-/// pressure of the motion relative to the mean flow (physics.md §3.2 with u = V).
+/// pressure of the motion relative to the mean flow (docs/physics.md §3.2 with u = V).
 fn virial_pressure_without_drift(engine: &jkr_contact::engine::Engine) -> f64 {
     let p = engine.virial_pressure_dyn_cm2().unwrap_or(0.0);
     let n = engine.len() as f64;
@@ -569,7 +569,7 @@ mod tests {
 
     #[test]
     fn eq5_matches_the_reference_table() {
-        // physics.md §3.3: ice 732 Pa at phi = 0.1, 3.12e5 Pa at 0.4 (1 Pa = 10 dyn/cm^2).
+        // docs/physics.md §3.3: ice 732 Pa at phi = 0.1, 3.12e5 Pa at 0.4 (1 Pa = 10 dyn/cm^2).
         let m = Material::ice();
         let p = |phi| compressive_strength_eq5_dyn_cm2(m.rolling_energy_erg(), m.r0_cm, phi) / 10.0;
         assert!((p(0.1) / 732.0 - 1.0).abs() < 2e-3, "{}", p(0.1));

@@ -1,6 +1,6 @@
 //! The aggregate file format (`docs/formats.md`): one versioned JSON document per aggregate,
-//! with exact f64 round trip (serde_json `float_roundtrip`, see shared/docs/rust-notes.md) and
-//! atomic writes (temp file + rename).
+//! with exact f64 round trip (serde_json's `float_roundtrip` feature: without it some f64
+//! values come back one ulp off) and atomic writes (temp file + rename).
 
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
@@ -148,7 +148,7 @@ pub fn code_version() -> String {
     )
 }
 
-/// Statistics of all clusters of one size during BCCA growth (physics.md §4).
+/// Statistics of all clusters of one size during BCCA growth (docs/physics.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GrowthLevel {

@@ -1,5 +1,5 @@
 //! LAMMPS data files, `atom_style sphere`, `units si` (as written by
-//! `shared/bench/lammps/make_aggregate.py`), so that the same aggregate runs in LAMMPS and in
+//! `cargo xtask bench vs-lammps`), so that the same aggregate runs in LAMMPS and in
 //! our engine. SI in the file, CGS inside: lengths x100, densities x1e-3, velocities x100.
 //!
 //! Contact history is not representable in a data file: on import every pair closer than

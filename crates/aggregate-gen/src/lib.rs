@@ -3,7 +3,7 @@
 //! The initial pebbles of the paper (Tatsuuma et al. 2025, its Section 2.2 and Fig. 1):
 //! ballistic cluster-cluster aggregates (BCCA), their compression in a periodic box, the carved
 //! spherical pebble and the eight-cell merge, plus the aggregate file format every other crate
-//! reads. CGS units throughout; physics references are to `shared/docs/physics.md`.
+//! reads. CGS units throughout; physics references are to `docs/physics.md`.
 //!
 //! ```
 //! use aggregate_gen::{bcca, Aggregate};

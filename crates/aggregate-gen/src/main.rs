@@ -123,7 +123,7 @@ struct CompressArgs {
     #[arg(long)]
     max_face_speed_cm_s: Option<f64>,
     /// How the box moves the monomers: `affine` (every coordinate rescaled with the box,
-    /// physics.md 3.1 option B; neighbours approach at C_v r / t_c whatever the box size) or
+    /// docs/physics.md 3.1 option B; neighbours approach at C_v r / t_c whatever the box size) or
     /// `moving-images` (option A; the material closes in across the faces at
     /// C_v L / t_c, which over-compacted 16384-monomer cells at C_v = 1e-4).
     #[arg(long, value_enum, default_value_t = BoxMotionArg::Affine)]
@@ -192,7 +192,7 @@ struct ImportSource {
 }
 
 /// indicatif on a terminal; otherwise a plain log line to stderr at most every 10 s
-/// (indicatif hides itself off a terminal, shared/docs/rust-notes.md).
+/// (indicatif draws nothing when stderr is not a terminal).
 struct CliProgress {
     bar: Option<ProgressBar>,
     terminal: bool,

@@ -17,7 +17,7 @@
 //! thousand indices around i (max |i - j| 567 at 16 000 monomers, 2170 at 137 000), which
 //! the cache holds while the pair pass sweeps through it. RCM is the default: against
 //! Morton the engine took 0.80-0.84 of the time per step at 137 000 monomers and 0.91-0.97
-//! at 16 000 (docs/performance.md, issue 8 sixth round). LAMMPS sorts its atoms spatially
+//! at 16 000 (docs/performance.md, "RCM numbering"). LAMMPS sorts its atoms spatially
 //! for the same reason (`atom_modify sort`, on by default). Aggregates grown here (BCCA)
 //! are numbered cluster by cluster, which is local too; the eight-cell pebble of `carve`
 //! is renumbered in RCM order (its tiles are numbered copy after copy).

@@ -1,5 +1,5 @@
 //! BCCA validation (issue 3): N - 1 contacts, no overlaps, fractal dimension 1.8-2.1 and
-//! a_g consistent with N = 1.04 (a_g/r0)^1.9 (Tazaki et al. 2016, physics.md §4).
+//! a_g consistent with N = 1.04 (a_g/r0)^1.9 (Tazaki et al. 2016, docs/physics.md §4).
 
 use aggregate_gen::{bcca, fractal_fit};
 use jkr_contact::Material;
@@ -62,7 +62,7 @@ fn fractal_dimension_and_radius_follow_tazaki_fit() {
             fit.dimension
         );
         // N = 1.04 (a_g/r0)^1.9  =>  a_g = r0 (N/1.04)^(1/1.9) = 37.5 r0 for N = 1024;
-        // physics.md quotes +-10% scatter between realisations; allow 20% for one draw.
+        // docs/physics.md quotes +-10% scatter between realisations; allow 20% for one draw.
         let a_g_expected = r0 * (n as f64 / 1.04).powf(1.0 / 1.9);
         let a_g = agg.info().radius_of_gyration_cm;
         assert!(

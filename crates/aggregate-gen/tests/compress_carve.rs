@@ -181,7 +181,7 @@ fn carving_keeps_about_pi_over_six_of_the_cell() {
     assert!(big.monomers() as f64 > 0.95 * report8.carved_monomers as f64);
 }
 
-/// Both box motions (physics.md 3.1: affine, the default, and moving images): the target is
+/// Both box motions (docs/physics.md 3.1: affine, the default, and moving images): the target is
 /// reached exactly, the pressure curve rises, the method is recorded, and a checkpointed run
 /// continues bit-identically.
 #[test]

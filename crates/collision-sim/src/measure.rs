@@ -15,7 +15,7 @@ pub const PEBBLE_A: Label = 0;
 pub const PEBBLE_B: Label = 1;
 
 /// Coefficient of the Monte Carlo error law sigma(a)/a = 0.29/sqrt(N_con) (paper Eq. B1;
-/// 1/(2 sqrt 3) = 0.2887 exactly for points uniform in a disk, physics.md §5.4).
+/// 1/(2 sqrt 3) = 0.2887 exactly for points uniform in a disk, docs/physics.md §5.4).
 pub const MC_ERROR_COEFF: f64 = 0.29;
 
 /// One contact point: the midpoint of a contacting monomer pair with one monomer in each pebble

@@ -27,7 +27,7 @@ pub struct CollisionParams {
     pub seed: u64,
     /// Normal damping coefficient (paper Sect. 2.1: 0 in collisions).
     pub k_n: f64,
-    /// Time step in units of t_c (physics.md §1.8).
+    /// Time step in units of t_c (docs/physics.md §1.8).
     pub dt_over_tc: f64,
     /// Initial surface-to-surface gap between the closest monomers of the two pebbles, in r0.
     pub gap_over_r0: f64,

@@ -1,4 +1,5 @@
-//! The collision scene (paper Sect. 2.2, physics.md §5.4 "Collisions"): two pebbles, the second
+//! The collision scene (paper Sect. 2.2, docs/physics.md §5.4 "Collisions"): two pebbles, the
+//! second
 //! given a seeded uniform random rotation, both centred on the x-axis just out of contact and
 //! moving towards each other with relative speed v0 (each ±v0/2 for identical pebbles). The
 //! contacts inside each pebble come from its file with their full history; none cross.

@@ -81,7 +81,7 @@ fn same_bits_for_one_and_two_threads() {
 }
 
 /// Smoke grid: a/r_p grows with v0, and the number of connections increases for ice at a
-/// moderate v0 (paper Fig. 5, physics.md §6.2).
+/// moderate v0 (paper Fig. 5, docs/physics.md §6.2).
 #[test]
 fn smoke_grid_a_over_rp_grows_with_v0() {
     let stop = StopRule {

@@ -218,7 +218,7 @@ mod tests {
             row.a_over_rp
         );
         // P_comp = E_roll / r0^3 (1/0.4 - 1/0.740480)^-3 = 2.36871e5 Pa * 1.149522^-3
-        // = 2.36871e5 * 0.658330 = 1.55940e5 Pa (physics.md 3.3 table: 1.56e5).
+        // = 2.36871e5 * 0.658330 = 1.55940e5 Pa (docs/physics.md 3.3 table: 1.56e5).
         assert!(
             (row.p_comp_pa / 1.5594e5 - 1.0).abs() < 1e-4,
             "{}",

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::CometError;
 
 /// Which material density goes into the monomer mass m0 of an *ice* pebble in the contact model
-/// (v0 from a/r_p, paper Eq. 14). physics.md Ambiguity A8.
+/// (v0 from a/r_p, paper Eq. 14). docs/physics.md Ambiguity A8.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum IceM0 {
@@ -57,7 +57,7 @@ pub struct CometParams {
     /// Monomer radius r0 for both compositions (cm); `None` keeps the materials' own r0
     /// (paper: 0.1 um = 1e-5 cm).
     pub r0_cm: Option<f64>,
-    /// Density in m0 for ice pebbles (physics.md A8).
+    /// Density in m0 for ice pebbles (docs/physics.md A8).
     pub ice_m0: IceM0,
     /// Density converting m_bounce to r_bounce (paper Eq. 26).
     pub bounce_density: BounceDensity,

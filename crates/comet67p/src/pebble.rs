@@ -52,7 +52,7 @@ impl FromStr for PebbleComposition {
 }
 
 /// Density of a two-component monomer whose volumes add: 1/rho = f/rho_a + (1-f)/rho_b, with f
-/// the mass fraction of component a (Tatsuuma et al. 2024 Eq. 5, physics.md 5.3).
+/// the mass fraction of component a (Tatsuuma et al. 2024 Eq. 5, docs/physics.md 5.3).
 pub fn mixed_density_g_cm3(mass_fraction_a: f64, rho_a_g_cm3: f64, rho_b_g_cm3: f64) -> f64 {
     1.0 / (mass_fraction_a / rho_a_g_cm3 + (1.0 - mass_fraction_a) / rho_b_g_cm3)
 }
@@ -127,7 +127,8 @@ mod tests {
 
     #[test]
     fn ice_silicate_mix_density_is_derived_from_the_presets() {
-        // 1 / (0.5/1.0 + 0.5/2.65) = 1 / (0.5 + 0.188679) = 1 / 0.688679 = 1.45205 (physics.md 5.3).
+        // 1 / (0.5/1.0 + 0.5/2.65) = 1 / (0.5 + 0.188679) = 1 / 0.688679 = 1.45205
+        // (docs/physics.md 5.3).
         let p = Pebble::new(PebbleComposition::Ice, &CometParams::default()).unwrap();
         assert!((p.rho0_g_cm3 - 1.45205).abs() < 1e-5, "{}", p.rho0_g_cm3);
         assert_eq!(p.monomer.density_g_cm3, p.rho0_g_cm3);

@@ -147,7 +147,7 @@ fn self_gravity_statements_match_the_paper() {
 
 /// Paper Section 5.3 / Conclusions: ice pebbles r_bounce <= 130 um for phi_p >= 0.5 (our
 /// largest, at phi_p = 0.4948 and T_agg = 1.5 Pa, is 138 um; at phi_p = 0.50 exactly 126 um).
-/// The pure-ice m0 (physics.md A8) lowers it by (1.452)^(2/9) = 1.086.
+/// The pure-ice m0 (docs/physics.md A8) lowers it by (1.452)^(2/9) = 1.086.
 #[test]
 fn bouncing_radius_of_ice_pebbles_is_about_130_um() {
     let s = summarise(&CometParams::default()).unwrap();

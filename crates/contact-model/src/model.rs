@@ -586,7 +586,7 @@ mod tests {
         ((a - b) / b).abs()
     }
 
-    /// Expected: physics.md §3.3 table, P_comp(ice, 0.1) = 732 Pa = 7320 dyn/cm^2 (3 digits),
+    /// Expected: docs/physics.md §3.3 table, P_comp(ice, 0.1) = 732 Pa = 7320 dyn/cm^2 (3 digits),
     /// silicate 366 Pa; ice phi = 0.4: 3.12e5 Pa.
     #[test]
     fn compressive_strength_reference_values() {

@@ -1,4 +1,4 @@
-//! The JKR normal interaction in normalised variables (physics.md §1.2).
+//! The JKR normal interaction in normalised variables (docs/physics.md §1.2).
 //!
 //! With x = a/a0: delta/delta_0 = 3x^2 - 2x^(1/2), F_n/F_c = 4(x^3 - x^(3/2)) and the normal
 //! potential U_n/(F_c delta_c) = 4 6^(1/3) [(4/5)x^5 - (4/3)x^(7/2) + (1/3)x^2], a primitive
@@ -41,7 +41,7 @@ mod tests {
         assert!((delta_norm(X_BREAK) + dc_over_d0).abs() < 1e-13);
     }
 
-    /// physics.md §1.2: F = -(8/9) F_c at creation and -(5/9) F_c at breaking; F = 0 at x = 1.
+    /// docs/physics.md §1.2: F = -(8/9) F_c at creation and -(5/9) F_c at breaking; F = 0 at x = 1.
     #[test]
     fn forces_at_the_branch_points() {
         assert!((force_norm(X_MAKE) + 8.0 / 9.0).abs() < 1e-14);

@@ -1,4 +1,4 @@
-//! The energy ledger: kinetic, stored and dissipated energy per channel (physics.md §1.6).
+//! The energy ledger: kinetic, stored and dissipated energy per channel (docs/physics.md §1.6).
 //!
 //! Conservation law: `kinetic + stored + dissipated - boundary_work` is constant, where
 //! `boundary_work_erg` is the work done on the system by the moving periodic images of a

@@ -1,7 +1,7 @@
 //! Monomer materials and every constant derived from them, in one place.
 //!
 //! All quantities are CGS. The presets are the paper's Table 1 (Tatsuuma et al. 2025);
-//! the derived constants follow `shared/docs/physics.md` §1 (Dominik & Tielens 1997,
+//! the derived constants follow `docs/physics.md` §1 (Dominik & Tielens 1997,
 //! Wada et al. 2007) for identical monomers.
 
 use std::f64::consts::PI;
@@ -162,7 +162,7 @@ impl Material {
         4.0 / 3.0 * PI * self.r0_cm.powi(3) * self.density_g_cm3
     }
 
-    /// Rolling energy E_roll = 6 pi^2 gamma r0 xi_crit (erg), paper Eq. 1; see physics.md
+    /// Rolling energy E_roll = 6 pi^2 gamma r0 xi_crit (erg), paper Eq. 1; see docs/physics.md
     /// Ambiguity A1 for why r0 (not the reduced radius) is right with the W07 constants.
     pub fn rolling_energy_erg(&self) -> f64 {
         6.0 * PI * PI * self.surface_energy_erg_cm2 * self.r0_cm * self.xi_crit_cm
@@ -184,7 +184,7 @@ pub struct MaterialConstants {
     pub g_shear_dyn_cm2: f64,
     /// Mindlin tangential modulus G* = G / (2 (2 - nu)), used by the sliding spring.
     pub g_star_dyn_cm2: f64,
-    /// Twisting modulus [1/G + 1/G]^-1 = G/2 (physics.md Ambiguity A4).
+    /// Twisting modulus [1/G + 1/G]^-1 = G/2 (docs/physics.md Ambiguity A4).
     pub g_twist_dyn_cm2: f64,
     /// Equilibrium contact radius a0 = (9 pi gamma R^2 / E*)^(1/3).
     pub a0_cm: f64,
@@ -242,9 +242,9 @@ impl MaterialConstants {
         let delta_c = a0 * a0 / (2.0 * 6f64.cbrt() * r_red);
         let delta_0 = a0 * a0 / (3.0 * r_red);
         let m0 = m.monomer_mass_g();
-        // U_n in units of F_c delta_c (physics.md §1.2). With U_n a primitive of the repulsive
+        // U_n in units of F_c delta_c (docs/physics.md §1.2). With U_n a primitive of the repulsive
         // force, the potential *rises* from equilibrium to the break point, so the work to
-        // separate is U_n(6^(-2/3)) - U_n(1); physics.md writes the same magnitude with the
+        // separate is U_n(6^(-2/3)) - U_n(1); docs/physics.md writes the same magnitude with the
         // opposite sign convention (U = -primitive).
         let e_break =
             (jkr::potential_norm(jkr::X_BREAK) - jkr::potential_norm(1.0)) * f_c * delta_c;
@@ -293,7 +293,8 @@ mod tests {
         ((a - b) / b).abs()
     }
 
-    /// Expected values: physics.md §6.1 table (hand-derived from the closed forms, 4-5 digits).
+    /// Expected values: docs/physics.md §6.1 table (hand-derived from the closed forms, 4-5
+    /// digits).
     #[test]
     fn ice_constants_match_reference_table() {
         let c = Material::ice().constants().unwrap();
@@ -310,10 +311,11 @@ mod tests {
         assert!(rel(c.xi_s_crit_cm, 4.31e-8) < 2e-3);
         assert!(rel(c.t_c_s, 1.937e-10) < 1e-3);
         assert!(rel(c.m0_g, 4.189e-15) < 1e-3);
-        // E_break = 1.5426 F_c delta_c and the cycle loss 0.9355 F_c delta_c (physics.md §1.2).
+        // E_break = 1.5426 F_c delta_c and the cycle loss 0.9355 F_c delta_c (docs/physics.md
+        // §1.2).
         assert!(rel(c.e_break_erg / (c.f_c_dyn * c.delta_c_cm), 1.5426) < 1e-4);
         assert!(rel(c.e_cycle_erg / (c.f_c_dyn * c.delta_c_cm), 0.9355) < 1e-4);
-        // Undamped head-on sticking threshold, physics.md §6.1: 5.95 m/s.
+        // Undamped head-on sticking threshold, docs/physics.md §6.1: 5.95 m/s.
         assert!(rel(c.v_stick_cm_s, 595.0) < 2e-3);
     }
 
@@ -331,7 +333,7 @@ mod tests {
         assert!(rel(c.v_stick_cm_s, 49.0) < 1e-2);
     }
 
-    /// delta_0 = 6^(1/3)(2/3) delta_c = 1.2114 delta_c, both from a0^2/R (physics.md §1.1).
+    /// delta_0 = 6^(1/3)(2/3) delta_c = 1.2114 delta_c, both from a0^2/R (docs/physics.md §1.1).
     #[test]
     fn delta0_over_deltac_is_closed_form() {
         let c = Material::ice().constants().unwrap();

@@ -1,4 +1,4 @@
-//! The interaction of one pair of identical monomers in contact (physics.md §1.2-1.6;
+//! The interaction of one pair of identical monomers in contact (docs/physics.md §1.2-1.6;
 //! Dominik & Tielens 1997, Wada et al. 2007).
 //!
 //! Conventions: `e` is the unit vector from the centre of monomer i to the centre of (the image
@@ -16,7 +16,7 @@ const Y_BREAK: f64 = 0.550_321_208_149_104_5;
 pub const DELTA_NORM_BREAK: f64 = -0.825_481_812_223_656_7;
 
 /// Contact radius ratio x = a/a0 on the stable JKR branch for a compression
-/// `delta_over_delta0` = delta/delta_0 (physics.md §1.2).
+/// `delta_over_delta0` = delta/delta_0 (docs/physics.md §1.2).
 ///
 /// Solves the quartic 3y^4 - 2y - d = 0 in y = sqrt(x) by Newton's method started to the right
 /// of the root: g(y) = 3y^4 - 2y - d is increasing and convex for y > 6^(-1/3), so the
@@ -129,7 +129,7 @@ pub struct NormalForce {
     pub force_dyn: f64,
 }
 
-/// JKR normal force at compression `delta_cm` (physics.md §1.2).
+/// JKR normal force at compression `delta_cm` (docs/physics.md §1.2).
 #[inline(always)]
 pub fn normal_force(c: &MaterialConstants, delta_cm: f64) -> NormalForce {
     let y = contact_radius_sqrt(delta_cm / c.delta_0_cm);
@@ -139,7 +139,7 @@ pub fn normal_force(c: &MaterialConstants, delta_cm: f64) -> NormalForce {
     }
 }
 
-/// F = 4 F_c (x^3 - x^(3/2)) from y = sqrt(x) (physics.md §1.2).
+/// F = 4 F_c (x^3 - x^(3/2)) from y = sqrt(x) (docs/physics.md §1.2).
 #[inline(always)]
 pub(crate) fn force_from_sqrt_ratio_dyn(c: &MaterialConstants, y: f64) -> f64 {
     let y3 = y * y * y;
@@ -153,7 +153,7 @@ pub fn normal_energy_erg(c: &MaterialConstants, x: f64) -> f64 {
     (jkr::potential_norm(x) - jkr::potential_norm(jkr::X_MAKE)) * c.f_c_dyn * c.delta_c_cm
 }
 
-/// History of one contact (physics.md §1.3): the contact pointers of both ends in the lab
+/// History of one contact (docs/physics.md §1.3): the contact pointers of both ends in the lab
 /// frame (unit vectors from each centre to the contact point, fixed in each body) and the
 /// accumulated twisting angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,7 +167,7 @@ pub struct ContactState {
 }
 
 impl ContactState {
-    /// A fresh contact: n_i = e, n_j = -e, no twist (physics.md §1.3).
+    /// A fresh contact: n_i = e, n_j = -e, no twist (docs/physics.md §1.3).
     pub fn fresh(e: DVec3) -> Self {
         Self {
             n_i: e,
@@ -176,14 +176,14 @@ impl ContactState {
         }
     }
 
-    /// Sliding displacement zeta = r0(n_i - n_j) - [r0(n_i - n_j).e] e (physics.md §1.4).
+    /// Sliding displacement zeta = r0(n_i - n_j) - [r0(n_i - n_j).e] e (docs/physics.md §1.4).
     #[inline]
     pub fn sliding_cm(&self, c: &MaterialConstants, e: DVec3) -> DVec3 {
         let u = c.r0_cm * (self.n_i - self.n_j);
         u - u.dot(e) * e
     }
 
-    /// Rolling displacement xi = R (n_i + n_j) (physics.md §1.5).
+    /// Rolling displacement xi = R (n_i + n_j) (docs/physics.md §1.5).
     #[inline(always)]
     pub fn rolling_cm(&self, c: &MaterialConstants) -> DVec3 {
         c.r_reduced_cm * (self.n_i + self.n_j)
@@ -198,10 +198,10 @@ impl ContactState {
         }
     }
 
-    /// The irreversible pointer corrections of physics.md §1.6 (Seizinger order: sliding,
+    /// The irreversible pointer corrections of docs/physics.md §1.6 (Seizinger order: sliding,
     /// rolling, twisting). Each spring stretched past its critical value is reset to exactly
     /// that value. Returns the energy dissipated per channel, k * crit * (|stretch| - crit)
-    /// (physics.md §1.6). This is the continuum friction work; the stored-energy drop of the
+    /// (docs/physics.md §1.6). This is the continuum friction work; the stored-energy drop of the
     /// reset is larger by 1/2 k (excess)^2, but with the forces evaluated after the reset
     /// (as here) the kicks do exactly that much less work on the spring, so the ledger
     /// balances to second order in the per-step excess (docs/physics-notes.md).
@@ -226,7 +226,7 @@ impl ContactState {
             self.n_j = (self.n_j - alpha(self.n_j, dx) * h * dx).normalize();
             out.rolling_erg = c.k_r_dyn_cm * c.xi_crit_cm * (xi_len - c.xi_crit_cm);
         }
-        // Test |phi| (Seizinger tests only the positive side; physics.md §1.6).
+        // Test |phi| (Seizinger tests only the positive side; docs/physics.md §1.6).
         let phi_abs = self.twist_rad.abs();
         if phi_abs > c.phi_t_crit_rad {
             let crit = c.phi_t_crit_rad;
@@ -237,7 +237,7 @@ impl ContactState {
     }
 
     /// Force on i and torques on i and j from the sliding, rolling and twisting springs
-    /// (physics.md §1.4-1.5), for centre distance `d_cm` along `e`.
+    /// (docs/physics.md §1.4-1.5), for centre distance `d_cm` along `e`.
     #[inline]
     pub fn tangential_loads(&self, c: &MaterialConstants, e: DVec3, d_cm: f64) -> TangentialLoads {
         // Sliding: F_i = -k_s lambda zeta, lambda = [r0(n_i - n_j).e]/d;
@@ -336,7 +336,7 @@ impl ContactState {
 }
 
 /// alpha = 1 / [1 - (n.D)^2/|D|^2] compensates the renormalisation of a pointer moved by D
-/// (physics.md §1.6). Guarded: D nearly along n (unphysical) falls back to alpha = 1.
+/// (docs/physics.md §1.6). Guarded: D nearly along n (unphysical) falls back to alpha = 1.
 #[inline]
 fn alpha(n: DVec3, d: DVec3) -> f64 {
     let d2 = d.length_squared();
@@ -392,7 +392,7 @@ pub struct Dissipation {
     pub twisting_erg: f64,
 }
 
-/// Damping coefficient k_n m0 / t_c of the normal damping force (physics.md §2):
+/// Damping coefficient k_n m0 / t_c of the normal damping force (docs/physics.md §2):
 /// F_i = -k_n (m0/t_c) [(v_i - v_j).e] e.
 #[inline]
 pub fn damping_coefficient_g_s(c: &MaterialConstants, k_n: f64) -> f64 {
@@ -483,7 +483,7 @@ mod tests {
         assert_eq!(contact_radius_ratio(1.0), 1.0);
     }
 
-    /// physics.md §1.2: a0 is the zero-force contact radius (delta = delta_0 -> F = 0), the
+    /// docs/physics.md §1.2: a0 is the zero-force contact radius (delta = delta_0 -> F = 0), the
     /// force at breaking is -(5/9) F_c and at creation -(8/9) F_c.
     #[test]
     fn normal_force_reference_points() {
@@ -499,7 +499,8 @@ mod tests {
         );
         let mk = normal_force(&c, 0.0);
         assert!((mk.force_dyn / c.f_c_dyn + 8.0 / 9.0).abs() < 1e-14);
-        // Normal stiffness at equilibrium (6/5) E* a0 (physics.md §1.2), by central difference.
+        // Normal stiffness at equilibrium (6/5) E* a0 (docs/physics.md §1.2), by central
+        // difference.
         let h = 1e-6 * c.delta_0_cm;
         let k = (normal_force(&c, c.delta_0_cm + h).force_dyn
             - normal_force(&c, c.delta_0_cm - h).force_dyn)
@@ -507,7 +508,8 @@ mod tests {
         assert!(((k - c.k_normal_dyn_cm) / c.k_normal_dyn_cm).abs() < 1e-6);
     }
 
-    /// E_break = U_n(x=1) - U_n(x=6^(-2/3)) in magnitude, 1.5426 F_c delta_c (physics.md §1.2);
+    /// E_break = U_n(x=1) - U_n(x=6^(-2/3)) in magnitude, 1.5426 F_c delta_c (docs/physics.md
+    /// §1.2);
     /// the stored normal energy is zero at creation and e_cycle at the break point.
     #[test]
     fn normal_energy_reference_points() {
@@ -642,7 +644,7 @@ mod tests {
         assert!(d.sliding_erg == 0.0);
     }
 
-    /// physics.md §6.1 quarter-turn test, kinematically imposed: monomer i rolls without slip
+    /// docs/physics.md §6.1 quarter-turn test, kinematically imposed: monomer i rolls without slip
     /// a quarter orbit around a fixed monomer j (body rotation 2 alpha for orbit alpha). The
     /// rolling dissipation must be E_roll - k_r xi_crit^2 (the first xi_crit of path only
     /// loads the spring; the spring energy 1/2 k_r xi_c^2 stays stored and the other half of
@@ -682,7 +684,7 @@ mod tests {
     /// Sliding analogue: both pointers turned in the same sense (n_i + n_j stays 0, so no
     /// rolling) until the sliding displacement has travelled (pi/2) r0 in total. Expected
     /// dissipation k_s xi_s,crit ((pi/2) r0 - xi_s,crit), the analogue of E_roll - k xi_c^2
-    /// (physics.md §1.7 "by analogy"; the first xi_s,crit of path loads the spring).
+    /// (docs/physics.md §1.7 "by analogy"; the first xi_s,crit of path loads the spring).
     #[test]
     fn sliding_path_dissipates_k_s_crit_times_path() {
         let c = Material::ice().constants().unwrap();

@@ -35,7 +35,7 @@ fn constants_json_has_every_constant_with_units() {
     ] {
         assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}");
     }
-    // physics.md §6.1: a0(ice) = 1.2371e-6 cm.
+    // docs/physics.md §6.1: a0(ice) = 1.2371e-6 cm.
     assert!((v["a0_cm"].as_f64().unwrap() / 1.2371e-6 - 1.0).abs() < 1e-4);
     let table = cli(&["constants", "--material", "silicate"]);
     assert!(table.status.success());
@@ -56,7 +56,7 @@ fn pair_reports_outcome_and_ledger() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["outcome"], "bounce");
     let after = v["v_rel_after_cm_s"].as_f64().unwrap();
-    // sqrt(1000^2 - 595.5^2) = 803.4 cm/s (physics.md §6.1), 1 %.
+    // sqrt(1000^2 - 595.5^2) = 803.4 cm/s (docs/physics.md §6.1), 1 %.
     assert!((after / 803.4 - 1.0).abs() < 0.01, "{after}");
     assert!(v["ledger"]["dissipated_breaking_erg"].as_f64().unwrap() > 0.0);
     assert!(v["relative_energy_error"].as_f64().unwrap() < 1e-2);

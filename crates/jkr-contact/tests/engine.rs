@@ -311,7 +311,7 @@ fn loose_lattice(c: &jkr_contact::MaterialConstants, l: f64, seed: u64) -> Vec<D
     pos
 }
 
-/// Affine box motion (physics.md §3.1 option B): monomers out of contact keep their
+/// Affine box motion (docs/physics.md §3.1 option B): monomers out of contact keep their
 /// fractional coordinates x / L while the box shrinks (to rounding: 1e-12 after 2000
 /// rescalings), their (peculiar) velocities stay zero, and nothing is wrapped.
 #[test]

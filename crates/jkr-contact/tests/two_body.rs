@@ -27,7 +27,7 @@ fn sticking_threshold(m: &Material, dt_over_tc: f64, mut lo: f64, mut hi: f64) -
     0.5 * (lo + hi)
 }
 
-/// Issue 2 §3 / physics.md §6.1: the undamped head-on sticking threshold equals the speed
+/// Issue 2 §3 / docs/physics.md §6.1: the undamped head-on sticking threshold equals the speed
 /// whose kinetic energy (1/2)(m0/2)v^2 is the make/break cycle loss 0.9355 F_c delta_c
 /// (ice 5.95 m/s, silicate 0.49 m/s). Tolerance 1 % (issue 2); measured 0.03 % (ice) at the
 /// default dt, see docs/validation.md.
@@ -48,13 +48,13 @@ fn sticking_threshold_matches_cycle_energy() {
         );
         assert!(rel.abs() < 0.01, "{}: {v} vs {}", m.name, c.v_stick_cm_s);
     }
-    // physics.md quotes "ice 5.95 m/s".
+    // docs/physics.md quotes "ice 5.95 m/s".
     let ice = Material::ice().constants().unwrap();
     assert!((ice.v_stick_cm_s - 595.0).abs() < 0.01 * 595.0);
 }
 
 /// Above the threshold the rebound speed is sqrt(v^2 - v_stick^2) (energy: the only loss is
-/// one make/break cycle; physics.md §6.1). Tolerance 1 % of v_after.
+/// one make/break cycle; docs/physics.md §6.1). Tolerance 1 % of v_after.
 #[test]
 fn rebound_speed_follows_energy_loss() {
     let m = Material::ice();
@@ -176,7 +176,7 @@ fn bonded_pair_at_rest_stays_at_rest() {
     assert_eq!(l.dissipated_erg(), 0.0);
 }
 
-/// physics.md §6.1 / §1.8: small normal oscillation about delta_0 with angular frequency
+/// docs/physics.md §6.1 / §1.8: small normal oscillation about delta_0 with angular frequency
 /// sqrt(k_stiff / mu) (period ~6.3 t_c), and energy error < 1e-4 over 100 periods.
 #[test]
 fn normal_oscillation_period_and_energy() {
@@ -213,7 +213,7 @@ fn normal_oscillation_period_and_energy() {
     assert!(err < 1e-4, "{err}");
 }
 
-/// physics.md §6.1: "With k_n > 0, v_stick goes up". 650 cm/s bounces undamped; with
+/// docs/physics.md §6.1: "With k_n > 0, v_stick goes up". 650 cm/s bounces undamped; with
 /// k_n = 0.1 the damping work is booked and the threshold lies higher; the ledger balances
 /// with the damping channel counted.
 #[test]
@@ -268,7 +268,7 @@ fn damping_raises_the_sticking_threshold() {
     assert!(lo > 1.02 * c.v_stick_cm_s);
 }
 
-/// Engine-level friction channels (physics.md §1.4-1.6): a bonded pair spun in the three
+/// Engine-level friction channels (docs/physics.md §1.4-1.6): a bonded pair spun in the three
 /// relative modes. Counter-rotation about an axis normal to the bond is pure rolling
 /// (n_i + n_j grows, n_i - n_j stays along e), co-rotation is sliding (n_i + n_j stays 0),
 /// counter-spin about the bond is twisting. The other channels get < 1 % of the mode's

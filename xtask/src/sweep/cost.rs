@@ -4,7 +4,7 @@
 //! Compression: the box side shrinks as L = L0 exp(-C_v t / t_c), so reaching phi from phi0
 //! takes (1/3) ln(phi / phi0) / C_v characteristic times, i.e. that over dt_over_tc steps, for
 //! every monomer of the cell. phi0 is the BCCA in a box of twice its characteristic radius,
-//! with a_g from N = 1.04 (a_g / r0)^1.9 (physics.md Sect. 4). Collisions: both pebbles for at
+//! with a_g from N = 1.04 (a_g / r0)^1.9 (docs/physics.md Sect. 4). Collisions: both pebbles for at
 //! most `max_steps` steps (the stopping rule usually ends them earlier, so this is a bound).
 
 use super::config::SweepConfig;

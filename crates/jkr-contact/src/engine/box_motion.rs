@@ -65,7 +65,7 @@ impl Engine {
 
     /// Sets the periodic box side and its rate of change dL/dt; the side then evolves
     /// linearly, L += rate dt per step, until set again. With [`BoxMotion::MovingImages`]
-    /// the images move with v_j + n dL/dt (physics.md §3.1 option A); with
+    /// the images move with v_j + n dL/dt (docs/physics.md §3.1 option A); with
     /// [`BoxMotion::Affine`] the coordinates scale with the box (option B, also for a jump).
     /// A jump of the side (side_cm != current side) is allowed; its work is booked to first
     /// order as G (L_new - L_old), G = dU/dL at fixed coordinates. Prefer calling with the
@@ -141,7 +141,7 @@ impl Engine {
         self.pbox.box_motion
     }
 
-    /// Selects how a changing box moves the monomers (physics.md §3.1 options A and B).
+    /// Selects how a changing box moves the monomers (docs/physics.md §3.1 options A and B).
     /// Periodic engines only.
     pub fn set_box_motion(&mut self, motion: BoxMotion) -> Result<(), EngineError> {
         if !self.pbox.periodic {

@@ -33,7 +33,7 @@ pub enum Boundary {
     },
 }
 
-/// How a changing periodic box moves the monomers (physics.md §3.1).
+/// How a changing periodic box moves the monomers (docs/physics.md §3.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoxMotion {
@@ -55,7 +55,7 @@ pub enum BoxMotion {
 pub struct EngineConfig {
     /// Time step (s); at most [`MAX_DT_OVER_TC`] t_c.
     pub dt_s: f64,
-    /// Dimensionless normal damping coefficient k_n >= 0 (physics.md §2); 0 costs nothing.
+    /// Dimensionless normal damping coefficient k_n >= 0 (docs/physics.md §2); 0 costs nothing.
     pub k_n: f64,
     /// Boundary conditions.
     pub boundary: Boundary,
@@ -76,7 +76,7 @@ impl EngineConfig {
 ///
 /// `i < j`; the partner sits at `x_j + shift * L` (periodic image cell of `j` seen from `i`,
 /// zero in an open system); the contact pointers are lab-frame unit vectors from each centre
-/// to the contact point (physics.md §1.3).
+/// to the contact point (docs/physics.md §1.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ContactRecord {
     /// First monomer (the smaller index).
@@ -95,7 +95,7 @@ pub struct ContactRecord {
 
 impl ContactRecord {
     /// A fresh contact between `i` and the image of `j` at `x_j + shift L`: pointers along the
-    /// centre line, no twist (physics.md §1.3). `e_ij` is the unit vector from `i` to `j`.
+    /// centre line, no twist (docs/physics.md §1.3). `e_ij` is the unit vector from `i` to `j`.
     pub fn fresh(i: usize, j: usize, shift: [i32; 3], e_ij: DVec3) -> Self {
         Self {
             i,

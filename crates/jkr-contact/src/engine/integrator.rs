@@ -79,7 +79,7 @@ impl KickDrift {
             let before = *v;
             for a in 0..3 {
                 // Leaving through a face: replaced by its image, which sits at x -+ L and
-                // moves with v -+ dL/dt (physics.md §3.1 option A).
+                // moves with v -+ dL/dt (docs/physics.md §3.1 option A).
                 if x[a] >= l_new {
                     x[a] -= l_new;
                     v[a] -= self.rate_cm_s;

@@ -1,6 +1,6 @@
 //! The pair kernel: one step of a block of pairs (pointer rotation, twist, plastic
 //! corrections, make/break with its timing correction, loads), and the contact loads and
-//! damping force it evaluates (physics.md §1-§2).
+//! damping force it evaluates (docs/physics.md §1-§2).
 
 use glam::{DQuat, DVec3};
 
@@ -213,7 +213,7 @@ fn update_pair_block(
         let q = &mut qs[k];
         let saved = std::mem::take(&mut q.saved);
         if !q.in_contact {
-            // Contact creation at delta >= 0 (physics.md §1.2).
+            // Contact creation at delta >= 0 (docs/physics.md §1.2).
             if d2[k] > two_r0 * two_r0 {
                 outs[k] = PairLoad::default();
                 if ctx.damping_g_s > 0.0 {
@@ -334,7 +334,7 @@ fn break_contact(
     let c = ctx.c;
     let (i, j) = (q.i as usize, q.j as usize);
     let Some(&st) = q.contact() else { return };
-    // Breaking: the remaining stored energy is dissipated (physics.md §1.6).
+    // Breaking: the remaining stored energy is dissipated (docs/physics.md §1.6).
     let springs = st.spring_energies(c, e).total_erg();
     dissipated_erg[D_BREAK] += pair::normal_energy_erg(c, crate::jkr::X_BREAK) + springs;
     q.set_contact(None);
@@ -355,7 +355,7 @@ fn break_contact(
 }
 
 /// The break test of a contact at centre distance `d_cm` (`two_r0` = 2 r0): delta < -delta_c
-/// (physics.md §1.2). One function for the pair pass and for
+/// (docs/physics.md §1.2). One function for the pair pass and for
 /// [`super::Engine::save_breaking_loads`], which must find exactly the contacts the coming
 /// pass breaks.
 #[inline(always)]
@@ -371,7 +371,7 @@ pub(crate) fn breaks_at(c: &MaterialConstants, two_r0: f64, r: DVec3) -> bool {
 
 /// Damping force on i of a contact along `e` (zero for k_n = 0):
 /// F_i = -k_n (m0/t_c) [(v_i - v_j').e] e with the image velocity v_j' = v_j + n dL/dt
-/// (physics.md §2, §3.1).
+/// (docs/physics.md §2, §3.1).
 #[inline(always)]
 pub(crate) fn damping_force(ctx: &PairCtx, i: usize, j: usize, shift: [i8; 3], e: DVec3) -> DVec3 {
     if ctx.damping_g_s > 0.0 {

@@ -1,6 +1,6 @@
 //! The particle engine: identical monomers interacting through [`crate::pair`], integrated
 //! with velocity Verlet for translation and rotation, in open space or a periodic cubic box
-//! whose side may change with time (moving-image method, physics.md §3.1 option A).
+//! whose side may change with time (moving-image method, docs/physics.md §3.1 option A).
 //!
 //! Determinism: per-contact forces are computed in parallel into per-contact slots, then
 //! summed per monomer in a fixed order (a particle -> contacts CSR list built with the pair
@@ -77,7 +77,7 @@ pub struct Engine {
     /// The configuration: k_n kept current by `set_k_n`, the boundary the initial one (the
     /// current side is in `pbox`, see [`Engine::config`]).
     config: EngineConfig,
-    /// Damping coefficient k_n m0 / t_c (g/s), 0 without damping (physics.md §2).
+    /// Damping coefficient k_n m0 / t_c (g/s), 0 without damping (docs/physics.md §2).
     damping_g_s: f64,
     pbox: PeriodicBox,
     particles: Particles,

@@ -166,7 +166,7 @@ impl Engine {
 
     /// Virial pressure P = [sum m0 |v|^2 + sum_contacts r_ij . F_ij] / (3 V) (dyn cm^-2),
     /// with r_ij = x_i - (x_j + n L) and F_ij the total contact force on i (JKR + sliding +
-    /// damping) (physics.md §3.2, option A: streaming velocity 0). `None` in open space.
+    /// damping) (docs/physics.md §3.2, option A: streaming velocity 0). `None` in open space.
     pub fn virial_pressure_dyn_cm2(&self) -> Option<f64> {
         if !self.pbox.periodic {
             return None;

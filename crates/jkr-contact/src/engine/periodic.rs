@@ -1,4 +1,4 @@
-//! The periodic box's data: its side, rate and motion (moving images or affine, physics.md
+//! The periodic box's data: its side, rate and motion (moving images or affine, docs/physics.md
 //! §3.1), and the one formula for image offsets and pair separations (`box_motion.rs` moves
 //! the box).
 
