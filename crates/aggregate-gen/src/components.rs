@@ -1,28 +1,17 @@
 //! Connected components of the contact graph: the carved pebble keeps only its main body
 //! (paper §2.2: "remove any monomers that are not connected to the main body").
 
+use jkr_contact::contact_graph::DisjointSets;
+
 use crate::format::Aggregate;
 
 /// Component label of every monomer (labels are the smallest monomer index of the component).
 pub(crate) fn component_labels(agg: &Aggregate) -> Vec<usize> {
-    let n = agg.monomers();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
+    let mut sets = DisjointSets::new(agg.monomers());
     for c in &agg.state.contacts {
-        let (a, b) = (find(&mut parent, c.i), find(&mut parent, c.j));
-        if a != b {
-            // Smaller index wins, so labels do not depend on the contact order.
-            let (lo, hi) = (a.min(b), a.max(b));
-            parent[hi] = lo;
-        }
+        sets.union(c.i as u32, c.j as u32);
     }
-    (0..n).map(|k| find(&mut parent, k)).collect()
+    sets.smallest_member_labels()
 }
 
 /// Keeps the monomers listed in `keep` (ascending), with the contacts among them, renumbered

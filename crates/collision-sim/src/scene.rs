@@ -14,7 +14,7 @@ use rand::RngExt;
 
 use crate::error::CollisionError;
 use crate::measure::{centroid, Label, PEBBLE_A, PEBBLE_B};
-use crate::outcome::DisjointSets;
+use jkr_contact::contact_graph::DisjointSets;
 
 /// A uniformly distributed random rotation (Shoemake 1992, "Uniform random rotations",
 /// Graphics Gems III): three uniforms give a unit quaternion uniform on S^3.
