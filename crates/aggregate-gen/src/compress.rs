@@ -431,8 +431,8 @@ pub fn compress_with_progress(
     p.insert(
         "method".into(),
         json!(match params.box_motion {
-            BoxMotion::MovingImages => "moving images (docs/physics.md 3.1 option A)",
-            BoxMotion::Affine => "affine rescaling (docs/physics.md 3.1 option B)",
+            BoxMotion::MovingImages => "moving images (physics.md 3.1 option A)",
+            BoxMotion::Affine => "affine rescaling (physics.md 3.1 option B)",
         }),
     );
     record_relaxation(
