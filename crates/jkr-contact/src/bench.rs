@@ -86,7 +86,8 @@ pub(crate) struct BenchReport {
     pub seed: u64,
     /// One entry per thread count.
     pub runs: Vec<BenchRun>,
-    /// True when every thread count gave bit-identical final positions.
+    /// True when every thread count gave bit-identical final positions, velocities, spins
+    /// and contact records.
     pub bit_identical: bool,
 }
 
@@ -147,6 +148,27 @@ fn engine_of(state: &StateFile, mut config: EngineConfig) -> Result<Engine, Engi
     Engine::new(&state.material, state.state.clone(), config)
 }
 
+/// The final state a thread count's run is compared on: positions, velocities, spins and
+/// contact records (bit-identical for any thread count, docs/architecture.md).
+#[derive(Debug, PartialEq)]
+struct FinalState {
+    positions: Vec<DVec3>,
+    velocities: Vec<DVec3>,
+    spins: Vec<DVec3>,
+    contacts: Vec<jkr_contact::ContactRecord>,
+}
+
+impl FinalState {
+    fn of(e: &Engine) -> Self {
+        Self {
+            positions: e.positions().to_vec(),
+            velocities: e.velocities().to_vec(),
+            spins: e.angular_velocities().to_vec(),
+            contacts: e.contacts(),
+        }
+    }
+}
+
 /// Times `steps` steps of an engine built from `state` with `config` (its boundary is taken
 /// from the state) for each thread count. The report's seed is 0.
 pub(crate) fn run_bench_state(
@@ -159,11 +181,11 @@ pub(crate) fn run_bench_state(
     let c = material.constants()?;
     let monomers = state.state.len();
     let mut runs = Vec::new();
-    let mut finals: Vec<Vec<DVec3>> = Vec::new();
+    let mut finals: Vec<FinalState> = Vec::new();
     let mut contacts_initial = 0;
     for &t in threads {
         let pool = pool_of(t)?;
-        let (run, fin) = pool.install(|| -> Result<(BenchRun, Vec<DVec3>), EngineError> {
+        let (run, fin) = pool.install(|| -> Result<(BenchRun, FinalState), EngineError> {
             let n = monomers;
             let mut e = engine_of(state, config)?;
             contacts_initial = e.contact_count();
@@ -203,7 +225,7 @@ pub(crate) fn run_bench_state(
                 memory_bytes: e.memory_bytes(),
                 cpu_s,
             };
-            Ok((run, e.positions().to_vec()))
+            Ok((run, FinalState::of(&e)))
         })?;
         runs.push(run);
         finals.push(fin);
