@@ -1,7 +1,8 @@
 //! `cargo xtask bench`: the engine and model suites into `docs/performance.md` (no
 //! subcommand, [`suites`]), and the comparisons with LAMMPS as subcommands: `vs-lammps` (side
 //! by side on one aggregate) and `scaling` (cost per monomer-step against size, in time or with
-//! `--instructions` under callgrind). The aggregates come from aggregate-gen (`data.rs`), the
+//! `--instructions` under callgrind), and `threads` (the engine's thread scaling,
+//! [`threads`]). The aggregates come from aggregate-gen (`data.rs`), the
 //! LAMMPS input is `xtask/lammps/in.aggregate`; see docs/performance.md.
 
 mod data;
@@ -11,6 +12,7 @@ mod lammps;
 mod scaling;
 mod stats;
 pub mod suites;
+mod threads;
 mod vs_lammps;
 
 use std::path::PathBuf;
@@ -18,6 +20,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 
 pub use suites::{flatten, splice, workspace_root, BenchError, Row, Suite, BEGIN, END, SUITES};
+pub use threads::{ThreadCounts, ThreadsArgs};
 
 /// `cargo xtask bench`'s command line.
 #[derive(Debug, Args)]
@@ -39,7 +42,7 @@ pub struct BenchArgs {
     pub vs_lammps_args: Vec<String>,
 }
 
-/// The LAMMPS comparisons (issue 8).
+/// The LAMMPS comparisons (issue 8) and the engine's thread scaling (issue 19).
 #[derive(Debug, Clone, PartialEq, Subcommand)]
 pub enum Mode {
     /// Our engine and LAMMPS side by side on the same data file, alternating (LAMMPS:
@@ -47,6 +50,9 @@ pub enum Mode {
     VsLammps(VsLammpsArgs),
     /// Cost per monomer-step against the monomer count, both codes (one aggregate per size).
     Scaling(ScalingArgs),
+    /// Engine speed and speed-up over one thread per rayon thread count, and whether the
+    /// final states are bit-identical (no LAMMPS).
+    Threads(ThreadsArgs),
 }
 
 /// Options of `bench vs-lammps`.
@@ -163,7 +169,7 @@ fn run_mode(mode: &Mode, quick: bool, json: bool) -> Result<(), String> {
     let cache = data::cache_dir();
     let lmp = engine::on_path("lmp");
     let mpirun = engine::on_path("mpirun");
-    if lmp.is_none() {
+    if lmp.is_none() && !matches!(mode, Mode::Threads(_)) {
         eprintln!("bench: {}; timing our engine only", lammps::INSTALL_HINT);
     }
     let lammps = lmp.as_deref().map(|lmp| lammps::Lammps {
@@ -209,6 +215,10 @@ fn run_mode(mode: &Mode, quick: bool, json: bool) -> Result<(), String> {
                 ),
             }
             .map(|_| ())
+        }
+        Mode::Threads(t) => {
+            let bin = engine::engine_binary(&root)?;
+            threads::run(t, quick, &bin, json).map(|_| ())
         }
     }
 }
@@ -298,6 +308,46 @@ mod tests {
         }
         let e = parse("bench scaling --sizes 2000,4096").unwrap_err();
         assert!(e.contains("1024 or 2048"), "{e}");
+    }
+
+    #[test]
+    fn threads_options() {
+        let a = parse("bench threads").unwrap();
+        let Some(Mode::Threads(t)) = a.mode else {
+            panic!("{:?}", a.mode)
+        };
+        assert_eq!(
+            t,
+            ThreadsArgs {
+                monomers: 137_000,
+                threads: ThreadCounts(vec![1, 2, 4, 8, 16]),
+                steps: None
+            }
+        );
+        let a = parse("bench threads --monomers 8192 --threads 1,2,3 --steps 40 --json").unwrap();
+        assert!(a.json);
+        let Some(Mode::Threads(t)) = a.mode else {
+            panic!("{:?}", a.mode)
+        };
+        assert_eq!(
+            (t.monomers, t.threads.0, t.steps),
+            (8192, vec![1, 2, 3], Some(40))
+        );
+        for bad in [
+            "bench threads --monomers 1",
+            "bench threads --monomers 0",
+            "bench threads --monomers 10000001",
+            "bench threads --monomers x",
+            "bench threads --steps 0",
+            "bench threads --threads 2,4",
+            "bench threads --threads 1,0",
+            "bench threads --threads 1,1",
+            "bench threads --threads 1,",
+            "bench threads --sizes 2048,4096",
+            "bench threads --instructions",
+        ] {
+            assert!(parse(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]
