@@ -168,7 +168,7 @@ fn print_table(out: &Value) {
             ""
         };
         println!(
-            "  {:>4} threads: {} monomer-steps/s (median 10-step chunk {}), speed-up {}{mark}",
+            "  threads {:>3}: {} monomer-steps/s (median 10-step chunk {}), speed-up {}{mark}",
             r["threads"],
             num_or_dash(&r["monomer_steps_per_s"], 0),
             num_or_dash(&r["median_chunk_monomer_steps_per_s"], 0),
