@@ -323,11 +323,11 @@ pub(crate) fn det_sum<T: Sync>(
 mod tests {
     use super::*;
 
-    /// `par_pieces` hands every item to exactly one leaf, with its offset, on 1, 2 and 3
+    /// `par_pieces` hands every item to exactly one leaf, with its offset, on 1 to 16
     /// threads (the two-ended scheme and the halving), for lengths around the piece sizes.
     #[test]
     fn par_pieces_covers_each_item_once() {
-        for threads in [1, 2, 3] {
+        for threads in [1, 2, 3, 4, 8, 16] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
