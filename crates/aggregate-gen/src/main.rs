@@ -291,28 +291,29 @@ fn run(cli: Cli) -> Result<(), AggregateError> {
             let info = Aggregate::read(&input)?.info();
             if json {
                 let text = serde_json::to_string_pretty(&info).expect("AggregateInfo serialises");
-                println!("{text}");
+                jkr_contact::outln!("{text}");
             } else {
-                println!("monomers                 {}", info.monomers);
-                println!("contacts                 {}", info.contacts);
-                println!("mean coordination        {:.4}", info.mean_coordination);
-                println!(
+                jkr_contact::outln!("monomers                 {}", info.monomers);
+                jkr_contact::outln!("contacts                 {}", info.contacts);
+                jkr_contact::outln!("mean coordination        {:.4}", info.mean_coordination);
+                jkr_contact::outln!(
                     "radius of gyration       {:.6e} cm",
                     info.radius_of_gyration_cm
                 );
-                println!(
+                jkr_contact::outln!(
                     "characteristic radius    {:.6e} cm",
                     info.characteristic_radius_cm
                 );
-                println!(
+                jkr_contact::outln!(
                     "filling factor           {:.6} ({})",
-                    info.filling_factor, info.filling_factor_method
+                    info.filling_factor,
+                    info.filling_factor_method
                 );
                 if let Some(l) = info.box_side_cm {
-                    println!("periodic box side        {l:.6e} cm");
+                    jkr_contact::outln!("periodic box side        {l:.6e} cm");
                 }
                 if let Some(d) = info.fractal_dimension {
-                    println!("fractal dimension        {d:.4}");
+                    jkr_contact::outln!("fractal dimension        {d:.4}");
                 }
             }
         }

@@ -284,3 +284,31 @@ fn bad_input_fails_cleanly() {
     );
     only_files(dir, &["b.json", "cut.json", "v9.json", "bad.data"]);
 }
+
+/// `info` into a pipe whose reader is gone before the first write (`... | head -c0`): exit 0,
+/// no panic message (issue 21 §3).
+#[test]
+fn closed_stdout_exits_quietly() {
+    let tmp = tempfile::tempdir().unwrap();
+    ok(
+        &["bcca", "--monomers", "16", "--seed", "1", "--out", "b.json"],
+        tmp.path(),
+    );
+    for args in [
+        &["info", "--input", "b.json"][..],
+        &["info", "--input", "b.json", "--json"][..],
+    ] {
+        let mut child = bin()
+            .args(args)
+            .current_dir(tmp.path())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}

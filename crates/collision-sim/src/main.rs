@@ -205,7 +205,7 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
                     path: summary.clone(),
                     source: e,
                 })?;
-                print!("{text}");
+                jkr_contact::out!("{text}");
             }
             return Ok(());
         }
@@ -250,7 +250,7 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
             path: out_dir.join("summary.json"),
             source: e.into(),
         })?;
-        println!("{text}");
+        jkr_contact::outln!("{text}");
     }
     Ok(())
 }

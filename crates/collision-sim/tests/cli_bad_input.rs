@@ -131,3 +131,41 @@ fn finished_folder_is_skipped_with_a_message() {
         "{\"outcome\":\"stick\"}\n"
     );
 }
+
+/// Runs the binary with `args`, its stdout a pipe whose reader is gone before the first write
+/// (`cmd | head -c0`): the CLI must exit 0 without a panic message (issue 21 §3).
+fn assert_quiet_on_closed_stdout(args: &[&str]) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_collision-sim"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+}
+
+/// `run --json` on a folder that already holds a finished run prints its summary.json.
+#[test]
+fn closed_stdout_exits_quietly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pebble = write_pebble(tmp.path(), "p.json", &compact_pebble(20, 1));
+    let out = tmp.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("summary.json"), "{\"outcome\": \"stick\"}\n").unwrap();
+    let out = out.display().to_string();
+    let args = [
+        "run",
+        "--pebble",
+        &pebble,
+        "--v0-cm-s",
+        "100",
+        "--out",
+        &out,
+        "--json",
+    ];
+    assert_quiet_on_closed_stdout(&args);
+}

@@ -199,3 +199,34 @@ fn bad_input_exits_non_zero_with_a_clear_message() {
         "unknown material",
     );
 }
+
+/// Runs the binary with `args`, its stdout a pipe whose reader is gone before the first write
+/// (`cmd | head -c0`): the CLI must exit 0 without a panic message (issue 21 §3).
+fn assert_quiet_on_closed_stdout(args: &[&str]) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_comet67p"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+}
+
+#[test]
+fn closed_stdout_exits_quietly() {
+    assert_quiet_on_closed_stdout(&["params"]);
+    assert_quiet_on_closed_stdout(&["summary"]);
+    assert_quiet_on_closed_stdout(&[
+        "table",
+        "--material",
+        "ice",
+        "--t-agg-pa",
+        "1",
+        "--points",
+        "500",
+    ]);
+}

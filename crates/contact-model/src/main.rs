@@ -229,7 +229,7 @@ enum Cmd {
 }
 
 fn print_json(v: &serde_json::Value) {
-    println!(
+    jkr_contact::outln!(
         "{}",
         serde_json::to_string_pretty(v).unwrap_or_else(|_| v.to_string())
     );
@@ -254,7 +254,7 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
             if json {
                 print_json(&json!({ "v0_cm_s": v0 }));
             } else {
-                println!("v0_cm_s = {v0}");
+                jkr_contact::outln!("v0_cm_s = {v0}");
             }
         }
         Cmd::Contact { m, v0_cm_s } => {
@@ -268,15 +268,19 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
                     "saturated": s.saturated,
                 }));
             } else {
-                println!(
+                jkr_contact::outln!(
                     "a_over_rp = {}\nphi_e = {}\nn_con_norm = {}\nsaturated = {}",
-                    s.a_over_rp, s.phi_e, s.n_con_norm, s.saturated
+                    s.a_over_rp,
+                    s.phi_e,
+                    s.n_con_norm,
+                    s.saturated
                 );
                 if s.saturated {
                     let sat = model.saturation();
-                    println!(
+                    jkr_contact::outln!(
                         "(v0 exceeds the reachable maximum {} cm/s: {})",
-                        sat.v0_max_cm_s, sat.kind
+                        sat.v0_max_cm_s,
+                        sat.kind
                     );
                 }
             }
@@ -298,7 +302,7 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
             if json {
                 print_json(&json!({ "a_over_rp": x }));
             } else {
-                println!("a_over_rp = {x}");
+                jkr_contact::outln!("a_over_rp = {x}");
             }
         }
         Cmd::Curve {
@@ -342,7 +346,7 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
                     &serde_json::to_value(&res).map_err(|e| out_err(Path::new("stdout"), e))?,
                 );
             } else {
-                println!(
+                jkr_contact::outln!(
                     "{} = {}  (sigma2_min = {}, {} points, {} skipped, {} Brent iterations)",
                     target.name(),
                     res.best,
@@ -352,10 +356,10 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
                     res.iterations
                 );
                 if let Some(cf) = res.closed_form_best {
-                    println!("closed-form {} = {cf}", target.name());
+                    jkr_contact::outln!("closed-form {} = {cf}", target.name());
                 }
                 if let Some(cf) = res.c_min_feasible {
-                    println!(
+                    jkr_contact::outln!(
                         "sigma^2 is infinite for {} <= {cf} (phi_e reaches phi_max)",
                         target.name()
                     );
@@ -375,7 +379,7 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
                         &serde_json::to_value(&t).map_err(|e| out_err(Path::new("stdout"), e))?,
                     );
                 } else {
-                    print!("{}", t.to_text());
+                    jkr_contact::out!("{}", t.to_text());
                 }
             } else {
                 let s = mc_error(*n_par, *trials, *seed)?;
@@ -385,7 +389,7 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
                         &json!({ "n_par": s.n_par, "trials": s.trials, "mean": s.mean, "std": s.std, "std_sqrt_n": k }),
                     );
                 } else {
-                    println!("mean = {}\nstd = {}\nstd*sqrt(N) = {k}", s.mean, s.std);
+                    jkr_contact::outln!("mean = {}\nstd = {}\nstd*sqrt(N) = {k}", s.mean, s.std);
                 }
             }
         }
@@ -418,7 +422,7 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
             if json {
                 print_json(&json!({ "rows": rows.len(), "path": out.display().to_string() }));
             } else {
-                println!("wrote {} rows to {}", rows.len(), out.display());
+                jkr_contact::outln!("wrote {} rows to {}", rows.len(), out.display());
             }
         }
         Cmd::Bench => bench(json)?,
@@ -474,11 +478,14 @@ fn curve(
             .collect();
         print_json(&serde_json::Value::Array(arr));
     } else {
-        println!("v0_cm_s,a_over_rp,phi_e,n_con_norm,saturated,power_law_a_over_rp");
+        jkr_contact::outln!("v0_cm_s,a_over_rp,phi_e,n_con_norm,saturated,power_law_a_over_rp");
         for (v, s, p) in rows {
-            println!(
+            jkr_contact::outln!(
                 "{v},{},{},{},{},{p}",
-                s.a_over_rp, s.phi_e, s.n_con_norm, s.saturated
+                s.a_over_rp,
+                s.phi_e,
+                s.n_con_norm,
+                s.saturated
             );
         }
     }
@@ -540,7 +547,7 @@ fn figures(
         print_json(&json!({ "written": names }));
     } else {
         for n in names {
-            println!("wrote {n}");
+            jkr_contact::outln!("wrote {n}");
         }
     }
     Ok(())
@@ -613,13 +620,13 @@ fn bench(json: bool) -> Result<(), ModelError> {
             "fit_c_best": fit.best,
         }));
     } else {
-        println!("inverse: {best_us:.3} us per a/r_p(v0)");
-        println!(
+        jkr_contact::outln!("inverse: {best_us:.3} us per a/r_p(v0)");
+        jkr_contact::outln!(
             "sigma^2 scan: {scan_s:.4} s for {} C values over {} data points",
             scan.len(),
             pts.len()
         );
-        println!(
+        jkr_contact::outln!(
             "fit_c (1000-point curve + BrentOpt): {fit_s:.4} s, best C = {}",
             fit.best
         );

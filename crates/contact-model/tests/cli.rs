@@ -318,3 +318,32 @@ fn bad_input_is_a_clear_error() {
     std::fs::write(&j, "[{\"material\": \"ice\"}]").unwrap();
     fails_with(&["fit", "--data", j.to_str().unwrap()], &["malformed JSON"]);
 }
+
+/// Runs the binary with `args`, its stdout a pipe whose reader is gone before the first write
+/// (`cmd | head -c0`): the CLI must exit 0 without a panic message (issue 21 §3).
+fn assert_quiet_on_closed_stdout(args: &[&str]) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_contact-model"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+}
+
+#[test]
+fn closed_stdout_exits_quietly() {
+    let m = ["--material", "ice", "--phi-s", "0.2"];
+    let mut curve = vec!["curve"];
+    curve.extend(m);
+    curve.extend(["--v0-min", "1", "--v0-max", "1000", "--points", "2000"]);
+    assert_quiet_on_closed_stdout(&curve);
+    let mut v0 = vec!["--json", "v0"];
+    v0.extend(m);
+    v0.extend(["--a-over-rp", "0.3"]);
+    assert_quiet_on_closed_stdout(&v0);
+}

@@ -33,6 +33,7 @@ pub mod jkr;
 mod ledger;
 mod material;
 pub mod pair;
+pub mod stdout;
 pub mod synthetic;
 pub mod two_body;
 

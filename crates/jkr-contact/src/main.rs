@@ -123,7 +123,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli.command) {
         Ok(text) => {
-            println!("{text}");
+            jkr_contact::outln!("{text}");
             ExitCode::SUCCESS
         }
         Err(e) => {

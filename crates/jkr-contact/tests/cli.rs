@@ -205,3 +205,33 @@ fn compare_reports_each_state() {
     let e = String::from_utf8_lossy(&twice.stderr);
     assert!(e.contains("threads") && e.contains("= 2"), "{e}");
 }
+
+/// Runs `bin args` with its stdout a pipe whose reader is gone before the first write
+/// (`cmd | head -c0`): the CLI must exit 0 without a panic message (issue 21 §3).
+fn assert_quiet_on_closed_stdout(bin: &str, args: &[&str], dir: &std::path::Path) {
+    let mut child = Command::new(bin)
+        .args(args)
+        .current_dir(dir)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+}
+
+#[test]
+fn closed_stdout_exits_quietly() {
+    let dir = std::env::temp_dir();
+    let bin = env!("CARGO_BIN_EXE_jkr-contact");
+    assert_quiet_on_closed_stdout(bin, &["constants", "--material", "ice"], &dir);
+    assert_quiet_on_closed_stdout(
+        bin,
+        &["pair", "--material", "ice", "--v-rel-cm-s", "100"],
+        &dir,
+    );
+}

@@ -242,8 +242,9 @@ fn write_summary_text(out: &mut impl Write, s: &CometSummary) -> std::io::Result
 
 fn run(cli: Cli) -> Result<(), CliError> {
     let params = cli.params.resolve()?;
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    // Built in memory, then written once through the workspace's stdout writer (a closed
+    // reader such as `| head` ends the process quietly there).
+    let mut out: Vec<u8> = Vec::new();
     match cli.command {
         Command::Table {
             material,
@@ -307,6 +308,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             writeln!(out)?;
         }
     }
+    jkr_contact::stdout::write_bytes(&out);
     Ok(())
 }
 
@@ -314,8 +316,6 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
-        // `comet67p ... | head` closes stdout early: not an error of ours.
-        Err(CliError::Io(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("comet67p: error: {e}");
             ExitCode::FAILURE
