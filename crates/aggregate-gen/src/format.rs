@@ -274,11 +274,20 @@ impl Aggregate {
                 return bad(format!("{name}[{k}] is not finite"));
             }
         }
+        crate::geometry::check_extent(&self.state.positions_cm, &self.material)?;
         if let Some(l) = self.box_side_cm {
-            if !(l.is_finite() && l > 0.0) {
-                return bad(format!("box_side_cm = {l} must be finite and > 0"));
+            let max = 2.0 * crate::geometry::MAX_COORDINATE_OVER_R0 * self.material.r0_cm;
+            if !(l.is_finite() && l > 0.0 && l <= max) {
+                return bad(format!(
+                    "box_side_cm = {l:e}: allowed finite, > 0 and <= {max:e} cm (2e6 r0)"
+                ));
             }
         }
+        crate::geometry::check_overlaps(
+            &self.state.positions_cm,
+            self.box_side_cm,
+            &self.material,
+        )?;
         let mut seen = HashSet::with_capacity(self.state.contacts.len());
         for (k, c) in self.state.contacts.iter().enumerate() {
             if !(c.i < c.j && c.j < n) {
@@ -351,11 +360,13 @@ mod tests {
     use super::*;
 
     fn sample() -> Aggregate {
-        // Awkward floats on purpose: without float_roundtrip about one in five changes.
+        // Awkward floats on purpose: without float_roundtrip about one in five changes. The
+        // x offset of 5 r0 per monomer keeps them apart (validate refuses deep overlaps).
         let positions: Vec<DVec3> = (0..50)
             .map(|k| {
                 let t = k as f64 * 0.731_234_567_891_234_5;
-                DVec3::new(t.sin() * 1.1e-5, t.cos() * 3.3e-6, (t * 0.1).tan() * 7.0e-6)
+                let x = k as f64 * 5.0e-5 + t.sin() * 1.1e-5;
+                DVec3::new(x, t.cos() * 3.3e-6, (t * 0.1).tan() * 7.0e-6)
             })
             .collect();
         let mut agg = Aggregate::at_rest(Material::ice(), positions);

@@ -126,6 +126,7 @@ pub fn read_lammps_data(
         spins.push(w);
     }
     let mut p = BTreeMap::new();
+    crate::geometry::check_extent(&positions, material).map_err(|e| e.with_path(path))?;
     let mut agg = Aggregate::at_rest(material.clone(), positions);
     agg.state.velocities_cm_s = velocities;
     agg.state.angular_velocities_rad_s = spins;
@@ -140,7 +141,7 @@ pub fn read_lammps_data(
     p.insert("contact_tolerance".into(), json!(options.contact_tolerance));
     p.insert("material".into(), json!(material.name));
     agg.push_provenance("import-lammps", p);
-    agg.validate()?;
+    agg.validate().map_err(|e| e.with_path(path))?;
     Ok(agg)
 }
 
@@ -319,6 +320,13 @@ fn parse(path: &Path, text: &str) -> Result<DataFile> {
         k += 1;
     }
     let n = n_atoms.ok_or_else(|| parse_err(path, 0, "no 'N atoms' line in the header"))?;
+    if n == 0 {
+        return Err(parse_err(
+            path,
+            0,
+            "the header declares 0 atoms: allowed at least 1",
+        ));
+    }
     out.box_len_m = hi - lo;
     // Sections: keyword line, then exactly `count` non-blank lines.
     let mut seen_atoms = false;

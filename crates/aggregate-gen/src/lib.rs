@@ -21,6 +21,7 @@ mod components;
 mod compress;
 mod error;
 mod format;
+mod geometry;
 mod io;
 mod lammps;
 mod neighbors;
@@ -41,6 +42,7 @@ pub use compress::{
 };
 pub use error::{AggregateError, Result};
 pub use format::{code_version, Aggregate, GrowthLevel, Provenance, FORMAT_VERSION};
+pub use geometry::MAX_COORDINATE_OVER_R0;
 pub use jkr_contact::engine::{BoxMotion, ContactRecord};
 pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, ImportOptions};
 pub use order::MonomerOrder;

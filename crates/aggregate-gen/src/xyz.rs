@@ -87,6 +87,9 @@ pub fn read_xyz(
         .next()
         .and_then(|(_, l)| l.trim().parse().ok())
         .ok_or_else(|| err(1, "first line must be the number of monomers".into()))?;
+    if n == 0 {
+        return Err(err(1, "declares 0 monomers: allowed at least 1".into()));
+    }
     lines.next(); // comment
     let scale = unit.cm_per_unit(material.r0_cm);
     let mut positions = Vec::with_capacity(n);
@@ -124,6 +127,7 @@ pub fn read_xyz(
     // XYZ has no ids: a monomer's file id is its 1-based position in the file.
     let n = positions.len();
     let ids: Vec<i64> = (1..=n as i64).collect();
+    crate::geometry::check_extent(&positions, material).map_err(|e| e.with_path(path))?;
     let mut agg = Aggregate::at_rest(material.clone(), positions);
     agg.state.contacts = touching_contacts(
         &agg.state.positions_cm,
@@ -137,7 +141,7 @@ pub fn read_xyz(
     p.insert("contact_tolerance".into(), json!(options.contact_tolerance));
     p.insert("material".into(), json!(material.name));
     agg.push_provenance("import-xyz", p);
-    agg.validate()?;
+    agg.validate().map_err(|e| e.with_path(path))?;
     Ok(agg)
 }
 

@@ -312,3 +312,138 @@ fn closed_stdout_exits_quietly() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
     }
 }
+
+/// `b.json` (a 16-monomer BCCA) with `edit` applied to its JSON, written as `name`.
+fn edited_bcca(dir: &Path, name: &str, edit: impl FnOnce(&mut serde_json::Value)) {
+    if !dir.join("b.json").exists() {
+        ok(
+            &["bcca", "--monomers", "16", "--seed", "1", "--out", "b.json"],
+            dir,
+        );
+    }
+    let mut v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("b.json")).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(dir.join(name), serde_json::to_vec(&v).unwrap()).unwrap();
+}
+
+/// Loaders refuse what cannot be physical (issue 21 §3): no monomers, a duplicated or deeply
+/// overlapping monomer, coordinates beyond 1e6 r0; each error names the file, value and range.
+#[test]
+fn info_refuses_unphysical_aggregates() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    edited_bcca(d, "empty.json", |v| {
+        for k in [
+            "positions_cm",
+            "velocities_cm_s",
+            "angular_velocities_rad_s",
+            "contacts",
+        ] {
+            v[k] = serde_json::json!([]);
+        }
+        v["bcca_growth"] = serde_json::Value::Null;
+    });
+    let e = fails(&["info", "--input", "empty.json"], d);
+    assert!(e.contains("empty.json") && e.contains("0 monomers"), "{e}");
+    assert!(e.contains("at least 1"), "{e}");
+
+    edited_bcca(d, "dup.json", |v| {
+        v["positions_cm"][5] = v["positions_cm"][4].clone();
+    });
+    let e = fails(&["info", "--input", "dup.json"], d);
+    assert!(
+        e.contains("dup.json") && e.contains("monomers 4 and 5"),
+        "{e}"
+    );
+    assert!(e.contains("20 delta_0") && !e.contains("MAX_"), "{e}");
+
+    edited_bcca(d, "huge.json", |v| {
+        v["positions_cm"][3][1] = serde_json::json!(1e300);
+    });
+    let e = fails(&["info", "--input", "huge.json"], d);
+    assert!(
+        e.contains("huge.json") && e.contains("positions_cm[3]"),
+        "{e}"
+    );
+    assert!(e.contains("1e300") && e.contains("<= 1e1 cm"), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    for name in ["empty.json", "dup.json", "huge.json"] {
+        let e = fails(&["export-vtk", "--input", name, "--out", "x.vtp"], d);
+        assert!(e.contains(name), "{e}");
+    }
+    assert!(!d.join("x.vtp").exists());
+}
+
+/// XYZ and LAMMPS files declaring 0 atoms, and XYZ coordinates that would overflow the
+/// neighbour grid, are refused naming the file; nothing is written.
+#[test]
+fn import_refuses_empty_and_huge_inputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("zero.xyz"), "0\ncomment\n").unwrap();
+    let e = fails(
+        &[
+            "import",
+            "--xyz",
+            "zero.xyz",
+            "--material",
+            "ice",
+            "--out",
+            "o.json",
+        ],
+        d,
+    );
+    assert!(e.contains("zero.xyz:1") && e.contains("0 monomers"), "{e}");
+    std::fs::write(
+        d.join("zero.data"),
+        "# empty\n\n0 atoms\n1 atom types\n\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n",
+    )
+    .unwrap();
+    let e = fails(
+        &[
+            "import",
+            "--lammps-data",
+            "zero.data",
+            "--material",
+            "ice",
+            "--out",
+            "o.json",
+        ],
+        d,
+    );
+    assert!(e.contains("zero.data") && e.contains("0 atoms"), "{e}");
+    std::fs::write(d.join("huge.xyz"), "2\nc\nX 0 0 0\nX 1e300 0 0\n").unwrap();
+    let e = fails(
+        &[
+            "import",
+            "--xyz",
+            "huge.xyz",
+            "--material",
+            "ice",
+            "--out",
+            "o.json",
+        ],
+        d,
+    );
+    assert!(e.contains("huge.xyz") && e.contains("1e300"), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    std::fs::write(d.join("dup.xyz"), "2\nc\nX 0 0 0\nX 0 0 0\n").unwrap();
+    let e = fails(
+        &[
+            "import",
+            "--xyz",
+            "dup.xyz",
+            "--material",
+            "ice",
+            "--out",
+            "o.json",
+        ],
+        d,
+    );
+    assert!(
+        e.contains("dup.xyz") && e.contains("monomers 0 and 1"),
+        "{e}"
+    );
+    assert!(!d.join("o.json").exists());
+}

@@ -116,7 +116,29 @@ fn read_state(
     path: &std::path::Path,
 ) -> Result<jkr_contact::engine::StateFile, Box<dyn std::error::Error>> {
     let text = std::fs::read(path).map_err(|e| format!("--state {}: {e}", path.display()))?;
-    Ok(serde_json::from_slice(&text).map_err(|e| format!("--state {}: {e}", path.display()))?)
+    let st: jkr_contact::engine::StateFile =
+        serde_json::from_slice(&text).map_err(|e| format!("--state {}: {e}", path.display()))?;
+    let n = st.state.positions_cm.len();
+    if n == 0 {
+        return Err(format!("--state {}: 0 monomers: allowed at least 1", path.display()).into());
+    }
+    // The bound of aggregate files (aggregate_gen::MAX_COORDINATE_OVER_R0): beyond, f64
+    // cannot resolve a contact overlap.
+    let max = 1e6 * st.material.r0_cm;
+    if let Some(k) = st
+        .state
+        .positions_cm
+        .iter()
+        .position(|x| x.abs().max_element() > max)
+    {
+        return Err(format!(
+            "--state {}: positions_cm[{k}] = {}: allowed |coordinate| <= {max:e} cm (1e6 r0)",
+            path.display(),
+            st.state.positions_cm[k]
+        )
+        .into());
+    }
+    Ok(st)
 }
 
 fn main() -> ExitCode {

@@ -235,3 +235,33 @@ fn closed_stdout_exits_quietly() {
         &dir,
     );
 }
+
+/// `bench --state` refuses a state of 0 monomers and coordinates beyond 1e6 r0, naming the
+/// file and the range (issue 21 §3).
+#[test]
+fn bench_refuses_empty_and_huge_states() {
+    let dir = tempfile::tempdir().unwrap();
+    let ice = serde_json::json!({"name": "ice", "r0_cm": 1e-5, "density_g_cm3": 1.0,
+        "surface_energy_erg_cm2": 100.0, "poisson_ratio": 0.25,
+        "young_modulus_dyn_cm2": 7e10, "xi_crit_cm": 8e-8});
+    let cases = [
+        ("empty.json", serde_json::json!([]), "0 monomers"),
+        (
+            "huge.json",
+            serde_json::json!([[0.0, 0.0, 0.0], [1e300, 0.0, 0.0]]),
+            "positions_cm[1]",
+        ),
+    ];
+    for (name, pos, needle) in cases {
+        let n = pos.as_array().unwrap().len();
+        let zeros = vec![[0.0; 3]; n];
+        let v = serde_json::json!({"material": ice, "positions_cm": pos,
+            "velocities_cm_s": zeros, "angular_velocities_rad_s": zeros, "contacts": []});
+        let p = dir.path().join(name);
+        std::fs::write(&p, v.to_string()).unwrap();
+        let out = cli(&["bench", "--state", p.to_str().unwrap(), "--steps", "2"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name}: {err}");
+        assert!(err.contains(name) && err.contains(needle), "{err}");
+    }
+}
