@@ -12,8 +12,8 @@ pub enum CollisionError {
         name: &'static str,
         /// The offending value, printed.
         value: String,
-        /// The allowed range, in words.
-        allowed: &'static str,
+        /// The allowed range, in words, limits as numbers.
+        allowed: String,
     },
     /// The input pebble cannot be used (not one body, periodic contacts, invalid file content).
     #[error("bad pebble {0}")]

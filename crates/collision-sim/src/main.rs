@@ -55,14 +55,14 @@ fn test_pebble(args: &TestPebbleArgs) -> Result<(), CollisionError> {
         return Err(CollisionError::BadParameter {
             name: "radius_r0",
             value: args.radius_r0.to_string(),
-            allowed: "in [1, 200]",
+            allowed: "in [1, 200]".into(),
         });
     }
     if !(args.keep.is_finite() && args.keep > 0.2 && args.keep <= 1.0) {
         return Err(CollisionError::BadParameter {
             name: "keep",
             value: args.keep.to_string(),
-            allowed: "in (0.2, 1] (above the FCC site percolation threshold)",
+            allowed: "in (0.2, 1] (above the FCC site percolation threshold)".into(),
         });
     }
     let state = jkr_contact::synthetic::lattice_pebble(args.radius_r0, args.keep, args.seed);
@@ -70,7 +70,7 @@ fn test_pebble(args: &TestPebbleArgs) -> Result<(), CollisionError> {
         return Err(CollisionError::BadParameter {
             name: "keep",
             value: args.keep.to_string(),
-            allowed: "a value that keeps at least one lattice site of this radius and seed",
+            allowed: "a value that keeps at least one lattice site of this radius and seed".into(),
         });
     }
     let p = Aggregate::from_state(jkr_contact::Material::ice(), state, None);

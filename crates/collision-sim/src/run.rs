@@ -54,11 +54,11 @@ impl CollisionParams {
 
     /// Checks every parameter's range.
     pub fn validate(&self) -> Result<()> {
-        let bad = |name, value: f64, allowed| {
+        let bad = |name, value: f64, allowed: &str| {
             Err(CollisionError::BadParameter {
                 name,
                 value: value.to_string(),
-                allowed,
+                allowed: allowed.to_string(),
             })
         };
         if !(self.v0_cm_s.is_finite() && self.v0_cm_s > 0.0) {
@@ -72,7 +72,7 @@ impl CollisionParams {
             return bad(
                 "dt_over_tc",
                 self.dt_over_tc,
-                "in (0, jkr_contact::engine::MAX_DT_OVER_TC] (the engine's stability limit)",
+                &format!("in (0, {max_dt}] (the engine's stability limit)"),
             );
         }
         if !(self.gap_over_r0.is_finite() && self.gap_over_r0 > 0.0 && self.gap_over_r0 < 2.0) {

@@ -169,3 +169,24 @@ fn closed_stdout_exits_quietly() {
     ];
     assert_quiet_on_closed_stdout(&args);
 }
+
+/// Limits are printed as numbers, not as constant names (issue 21 §4).
+#[test]
+fn dt_limit_is_a_number() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pebble = write_pebble(tmp.path(), "p.json", &compact_pebble(20, 1));
+    let o = cli(&[
+        "run",
+        "--pebble",
+        &pebble,
+        "--v0-cm-s",
+        "100",
+        "--dt-over-tc",
+        "5",
+    ]);
+    let e = stderr(&o);
+    assert!(!o.status.success());
+    let want = format!("in (0, {}]", jkr_contact::engine::MAX_DT_OVER_TC);
+    assert!(e.contains("dt_over_tc = 5") && e.contains(&want), "{e}");
+    assert!(!e.contains("MAX_"), "{e}");
+}

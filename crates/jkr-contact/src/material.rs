@@ -103,7 +103,11 @@ impl Material {
         match spec {
             "ice" => Ok(Self::ice()),
             "silicate" => Ok(Self::silicate()),
-            path if Path::new(path).is_file() => Self::from_json_file(Path::new(path)),
+            // Anything spelled like a path is read as one, so that a missing file is
+            // "no such file" naming it, not "unknown material".
+            path if Path::new(path).exists() || looks_like_path(path) => {
+                Self::from_json_file(Path::new(path))
+            }
             other => Err(MaterialError::Unknown(other.to_string())),
         }
     }
@@ -285,6 +289,11 @@ impl MaterialConstants {
     }
 }
 
+/// A material spec that names a file rather than a preset: a folder separator or `.json`.
+fn looks_like_path(spec: &str) -> bool {
+    spec.contains(std::path::MAIN_SEPARATOR) || spec.contains('/') || spec.ends_with(".json")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -356,6 +365,12 @@ mod tests {
             Material::from_name_or_file("unobtainium"),
             Err(MaterialError::Unknown(_))
         ));
+        for spec in ["no-such-dir/m.json", "missing.json"] {
+            let e = Material::from_name_or_file(spec).unwrap_err();
+            assert!(matches!(e, MaterialError::Io { .. }), "{e}");
+            let msg = e.to_string();
+            assert!(msg.contains(spec) && msg.contains("No such file"), "{msg}");
+        }
     }
 
     #[test]

@@ -265,3 +265,18 @@ fn bench_refuses_empty_and_huge_states() {
         assert!(err.contains(name) && err.contains(needle), "{err}");
     }
 }
+
+/// A missing material file is "no such file" naming the path, not "unknown material"; a bare
+/// unknown name stays "unknown material" (issue 21 §4).
+#[test]
+fn missing_material_file_is_no_such_file() {
+    for spec in ["no-such-dir/m.json", "missing-material.json"] {
+        let out = cli(&["constants", "--material", spec]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        assert!(err.contains(spec) && err.contains("No such file"), "{err}");
+        assert!(!err.contains("unknown material"), "{err}");
+    }
+    let out = cli(&["constants", "--material", "unobtainium"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown material 'unobtainium'"));
+}
