@@ -141,11 +141,11 @@ impl Inversion {
     /// `points` rows evenly spaced over [phi_p_min, phi_p_cap], both ends included.
     pub fn table(&self, t_agg_pa: f64, points: usize) -> Result<Vec<InversionRow>, CometError> {
         Self::check_t_agg(t_agg_pa)?;
-        if points < 2 {
+        if !(2..=contact_model::MAX_CURVE_POINTS).contains(&points) {
             return Err(CometError::OutOfRange {
                 name: "points",
                 value: points as f64,
-                allowed: ">= 2".into(),
+                allowed: format!("in [2, {}]", contact_model::MAX_CURVE_POINTS),
             });
         }
         self.range

@@ -230,3 +230,23 @@ fn closed_stdout_exits_quietly() {
         "500",
     ]);
 }
+
+/// `table --points` is capped at contact_model::MAX_CURVE_POINTS, stated in --help.
+#[test]
+fn table_points_are_capped() {
+    let cap = contact_model::MAX_CURVE_POINTS.to_string();
+    fails_with(
+        &[
+            "table",
+            "--material",
+            "ice",
+            "--t-agg-pa",
+            "1",
+            "--points",
+            "5000000",
+        ],
+        &format!("in [2, {cap}]"),
+    );
+    let help = String::from_utf8(run(&["table", "--help"]).stdout).unwrap();
+    assert!(help.contains(&cap), "{help}");
+}

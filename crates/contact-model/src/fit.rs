@@ -86,11 +86,11 @@ impl FitOptions {
                 allowed: format!("> c_min = {}", self.c_min),
             });
         }
-        if self.curve_points < 3 {
+        if !(3..=crate::MAX_CURVE_POINTS).contains(&self.curve_points) {
             return Err(ModelError::OutOfRange {
                 name: "points",
                 value: self.curve_points as f64,
-                allowed: ">= 3".into(),
+                allowed: format!("in [3, {}]", crate::MAX_CURVE_POINTS),
             });
         }
         check_positive("c_for_phi_e", self.c_for_phi_e)?;

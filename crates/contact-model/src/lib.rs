@@ -29,6 +29,10 @@ mod saturation;
 
 pub use data::{load_fit_points, synthetic_rows, DataRow, FitPoint, Selection, SyntheticSpec};
 pub use error::ModelError;
+
+/// Most points of one curve or table (`curve`, `fit --points`, comet67p `table`): far beyond
+/// any plot's resolution, and it bounds the memory and time of a request (issue 21 §3).
+pub const MAX_CURVE_POINTS: usize = 100_000;
 pub use fit::{fit_c, fit_c2, fit_c_con, FitOptions, FitResult, FitTarget, Sigma2Curve};
 pub use jkr_contact::Material;
 pub use model::{

@@ -140,7 +140,7 @@ enum Cmd {
         /// Largest v0 (cm/s).
         #[arg(long = "v0-max", allow_negative_numbers = true)]
         v0_max: f64,
-        /// Number of points (>= 2).
+        /// Number of points, 2 to 100000 (contact_model::MAX_CURVE_POINTS).
         #[arg(long, default_value_t = 50)]
         points: usize,
     },
@@ -158,7 +158,7 @@ enum Cmd {
         /// Bracket high end (default 20 for C, 1e3 for C_con, 100 for C_2).
         #[arg(long = "c-max", allow_negative_numbers = true)]
         c_max: Option<f64>,
-        /// Grid points of the sigma^2 curve.
+        /// Grid points of the sigma^2 curve, 3 to 100000 (contact_model::MAX_CURVE_POINTS).
         #[arg(long, default_value_t = 200)]
         points: usize,
         /// C of model 1 used for phi_e in the C_con fit.
@@ -459,11 +459,11 @@ fn curve(
             allowed: format!("finite and > v0_min = {v0_min}"),
         });
     }
-    if points < 2 {
+    if !(2..=contact_model::MAX_CURVE_POINTS).contains(&points) {
         return Err(ModelError::OutOfRange {
             name: "points",
             value: points as f64,
-            allowed: ">= 2".into(),
+            allowed: format!("in [2, {}]", contact_model::MAX_CURVE_POINTS),
         });
     }
     let mut rows = Vec::with_capacity(points);

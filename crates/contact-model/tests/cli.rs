@@ -347,3 +347,30 @@ fn closed_stdout_exits_quietly() {
     v0.extend(["--a-over-rp", "0.3"]);
     assert_quiet_on_closed_stdout(&v0);
 }
+
+/// Curve sizes are capped at MAX_CURVE_POINTS, stated in --help and named in the error.
+#[test]
+fn curve_points_are_capped() {
+    let cap = contact_model::MAX_CURVE_POINTS.to_string();
+    let range = format!("in [2, {cap}]");
+    fails_with(
+        &[
+            "curve",
+            "--material",
+            "ice",
+            "--phi-s",
+            "0.2",
+            "--v0-min",
+            "1",
+            "--v0-max",
+            "10",
+            "--points",
+            "5000000",
+        ],
+        &["points = 5000000", &range],
+    );
+    let help = String::from_utf8(run(&["curve", "--help"]).stdout).unwrap();
+    assert!(help.contains(&cap), "{help}");
+    let help = String::from_utf8(run(&["fit", "--help"]).stdout).unwrap();
+    assert!(help.contains(&cap), "{help}");
+}

@@ -108,7 +108,8 @@ enum Command {
         /// Comet tensile strength T_agg (Pa).
         #[arg(long, allow_negative_numbers = true)]
         t_agg_pa: f64,
-        /// Number of phi_p points, both ends included.
+        /// Number of phi_p points, both ends included: 2 to 100000
+        /// (contact_model::MAX_CURVE_POINTS).
         #[arg(long, default_value_t = 25)]
         points: usize,
         /// JSON array instead of CSV.
