@@ -9,7 +9,6 @@ use jkr_contact::engine::MAX_INITIAL_OVERLAP_OVER_DELTA0;
 use jkr_contact::Material;
 
 use crate::error::{AggregateError, Result};
-use crate::neighbors::min_image;
 
 /// Largest accepted |coordinate| and box side, in r0: at 1e6 r0 an f64 still resolves
 /// 1e-10 r0, far below the equilibrium overlap delta_0 (~1e-2 r0), and squared distances
@@ -62,11 +61,13 @@ pub(crate) fn check_overlaps(
     }
 }
 
-/// Distance of `a` and `b`, by minimum image when `l` is given.
+/// Distance of `a` and `b`, by minimum image when `l` is given (as `neighbors::min_image`,
+/// not imported: neighbors depends on format, which depends on this file).
 fn distance(a: DVec3, b: DVec3, l: Option<f64>) -> f64 {
+    let d = b - a;
     match l {
-        Some(l) => min_image(a, b, l).1,
-        None => (b - a).length(),
+        Some(l) => (d - (d / l).round() * l).length(),
+        None => d.length(),
     }
 }
 
