@@ -205,3 +205,78 @@ fn compare_reports_each_state() {
     let e = String::from_utf8_lossy(&twice.stderr);
     assert!(e.contains("threads") && e.contains("= 2"), "{e}");
 }
+
+/// Runs `bin args` with its stdout a pipe whose reader is gone before the first write
+/// (`cmd | head -c0`): the CLI must exit 0 without a panic message (issue 21 §3).
+fn assert_quiet_on_closed_stdout(bin: &str, args: &[&str], dir: &std::path::Path) {
+    let mut child = Command::new(bin)
+        .args(args)
+        .current_dir(dir)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+}
+
+#[test]
+fn closed_stdout_exits_quietly() {
+    let dir = std::env::temp_dir();
+    let bin = env!("CARGO_BIN_EXE_jkr-contact");
+    assert_quiet_on_closed_stdout(bin, &["constants", "--material", "ice"], &dir);
+    assert_quiet_on_closed_stdout(
+        bin,
+        &["pair", "--material", "ice", "--v-rel-cm-s", "100"],
+        &dir,
+    );
+}
+
+/// `bench --state` refuses a state of 0 monomers and coordinates beyond 1e6 r0, naming the
+/// file and the range (issue 21 §3).
+#[test]
+fn bench_refuses_empty_and_huge_states() {
+    let dir = tempfile::tempdir().unwrap();
+    let ice = serde_json::json!({"name": "ice", "r0_cm": 1e-5, "density_g_cm3": 1.0,
+        "surface_energy_erg_cm2": 100.0, "poisson_ratio": 0.25,
+        "young_modulus_dyn_cm2": 7e10, "xi_crit_cm": 8e-8});
+    let cases = [
+        ("empty.json", serde_json::json!([]), "0 monomers"),
+        (
+            "huge.json",
+            serde_json::json!([[0.0, 0.0, 0.0], [1e300, 0.0, 0.0]]),
+            "positions_cm[1]",
+        ),
+    ];
+    for (name, pos, needle) in cases {
+        let n = pos.as_array().unwrap().len();
+        let zeros = vec![[0.0; 3]; n];
+        let v = serde_json::json!({"material": ice, "positions_cm": pos,
+            "velocities_cm_s": zeros, "angular_velocities_rad_s": zeros, "contacts": []});
+        let p = dir.path().join(name);
+        std::fs::write(&p, v.to_string()).unwrap();
+        let out = cli(&["bench", "--state", p.to_str().unwrap(), "--steps", "2"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name}: {err}");
+        assert!(err.contains(name) && err.contains(needle), "{err}");
+    }
+}
+
+/// A missing material file is "no such file" naming the path, not "unknown material"; a bare
+/// unknown name stays "unknown material" (issue 21 §4).
+#[test]
+fn missing_material_file_is_no_such_file() {
+    for spec in ["no-such-dir/m.json", "missing-material.json"] {
+        let out = cli(&["constants", "--material", spec]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success());
+        assert!(err.contains(spec) && err.contains("No such file"), "{err}");
+        assert!(!err.contains("unknown material"), "{err}");
+    }
+    let out = cli(&["constants", "--material", "unobtainium"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown material 'unobtainium'"));
+}
