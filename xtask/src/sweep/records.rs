@@ -6,7 +6,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::grid::{Grid, PebbleKind};
+use super::grid::{Grid, PebbleKind, Point};
+use super::integrity;
 use super::stages::{CollisionMeasure, ConnectionSample, PebbleInfo};
 use super::store::{self, Store, StoreError};
 
@@ -99,26 +100,94 @@ pub fn read_connections(path: &Path) -> Result<Vec<ConnectionSample>, String> {
         .collect()
 }
 
-/// Every point result in a results folder, sorted by id.
+/// What the results folder holds for one unit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stored<T> {
+    /// No published folder.
+    Missing,
+    /// A published folder whose files do not verify (why); it must be redone.
+    Invalid(String),
+    /// A verified record.
+    Valid(T),
+}
+
+/// Verifies a published unit folder and reads its record file, which must name `id`.
+fn check<T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    required: &[&str],
+    record: &str,
+    id: &str,
+    id_of: impl Fn(&T) -> &str,
+) -> Stored<T> {
+    if !dir.exists() {
+        return Stored::Missing;
+    }
+    if let Err(why) = integrity::verify(dir, required) {
+        return Stored::Invalid(why);
+    }
+    match store::read_json::<T>(&dir.join(record)) {
+        Ok(r) if id_of(&r) == id => Stored::Valid(r),
+        Ok(r) => Stored::Invalid(format!("{record} is the record of {}", id_of(&r))),
+        Err(e) => Stored::Invalid(e.to_string()),
+    }
+}
+
+/// The stored result of point `p`: its folder verified against its checksums.
+pub fn check_point(store: &Store, p: &Point) -> Stored<PointResult> {
+    let id = p.id();
+    check(
+        &store.point_dir(&id),
+        &["result.json", SERIES_FILE],
+        "result.json",
+        &id,
+        |r: &PointResult| &r.id,
+    )
+}
+
+/// The stored preparation unit `id`: its folder verified against its checksums.
+pub fn check_unit(store: &Store, id: &str) -> Stored<PebbleRecord> {
+    check(
+        &store.pebble_dir(id),
+        &["info.json", "aggregate.json"],
+        "info.json",
+        id,
+        |r: &PebbleRecord| &r.id,
+    )
+}
+
+/// Every point result of the grid, sorted by id: all of them or an error naming the first
+/// point that is missing or does not verify (a report is never built from part of a grid).
 pub fn load_points(store: &Store, grid: &Grid) -> Result<Vec<PointResult>, StoreError> {
     let mut out = Vec::new();
     for p in &grid.points {
-        let path = store.point_dir(&p.id()).join("result.json");
-        if path.is_file() {
-            out.push(store::read_json(&path)?);
+        match check_point(store, p) {
+            Stored::Valid(r) => out.push(r),
+            Stored::Missing => return Err(StoreError::Missing { id: p.id() }),
+            Stored::Invalid(reason) => return Err(StoreError::Unverified { id: p.id(), reason }),
         }
     }
     Ok(out)
 }
 
-/// Every preparation record in a results folder.
+/// Whether a folder name is a unit in flight or set aside (`<id>.tmp-<tag>`, `<id>.bad-<tag>`).
+pub fn is_scratch(name: &str) -> bool {
+    name.contains(".tmp-") || name.contains(".bad-")
+}
+
+/// Every published preparation record, verified; a unit that does not verify is an error.
 pub fn load_pebbles(store: &Store) -> Result<Vec<PebbleRecord>, StoreError> {
     let dir = store.root.join("pebbles");
     let mut out: Vec<PebbleRecord> = Vec::new();
     for entry in store::io(&dir, std::fs::read_dir(&dir))? {
-        let path = store::io(&dir, entry)?.path().join("info.json");
-        if path.is_file() {
-            out.push(store::read_json(&path)?);
+        let entry = store::io(&dir, entry)?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if is_scratch(&name) || !entry.path().is_dir() {
+            continue;
+        }
+        match check_unit(store, &name) {
+            Stored::Valid(r) => out.push(r),
+            Stored::Missing => {}
+            Stored::Invalid(reason) => return Err(StoreError::Unverified { id: name, reason }),
         }
     }
     out.sort_by(|a, b| a.id.cmp(&b.id));

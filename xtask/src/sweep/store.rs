@@ -59,6 +59,20 @@ pub enum StoreError {
     /// `--merge` on a folder that was never a sweep.
     #[error("{0} is not a sweep results folder (no manifest.json)")]
     NotASweep(PathBuf),
+    /// A grid point with no published result.
+    #[error("point {id} has no result")]
+    Missing {
+        /// Point id.
+        id: String,
+    },
+    /// A published unit whose files do not verify against its checksums.
+    #[error("{id}: stored files do not verify ({reason}); rerun the sweep (its shard) to redo it")]
+    Unverified {
+        /// Unit id.
+        id: String,
+        /// What failed.
+        reason: String,
+    },
     /// `--out` names a non-empty folder that is not a sweep.
     #[error(
         "{0} is not empty and is not a sweep results folder (no manifest.json); use another \
@@ -237,7 +251,7 @@ impl Store {
             for entry in io(&dir, fs::read_dir(&dir))? {
                 let path = io(&dir, entry)?.path();
                 let name = path.file_name().and_then(|s| s.to_str()).unwrap_or("");
-                if name.ends_with(&suffix) {
+                if name.ends_with(&suffix) || name.ends_with(&format!(".bad-{tag}")) {
                     io(&path, fs::remove_dir_all(&path))?;
                     n += 1;
                 }
@@ -272,6 +286,17 @@ impl Staging {
     pub fn begin(dest: &Path, tag: &str) -> Result<Self, StoreError> {
         let name = dest.file_name().and_then(|s| s.to_str()).unwrap_or("unit");
         let tmp = dest.with_file_name(format!("{name}.tmp-{tag}"));
+        if dest.exists() {
+            // Callers begin a unit only when its published folder is absent or does not
+            // verify: set it aside by rename (atomic), then delete it.
+            let bad = dest.with_file_name(format!("{name}.bad-{tag}"));
+            if bad.exists() {
+                io(&bad, fs::remove_dir_all(&bad))?;
+            }
+            if fs::rename(dest, &bad).is_ok() {
+                io(&bad, fs::remove_dir_all(&bad))?;
+            }
+        }
         if tmp.exists() {
             io(&tmp, fs::remove_dir_all(&tmp))?;
         }
@@ -282,9 +307,10 @@ impl Staging {
         })
     }
 
-    /// Publishes the folder. If another process published the same unit first (shards on
+    /// Seals the folder (`integrity::seal`, written last) and publishes it. If another process published the same unit first (shards on
     /// shared storage), keeps theirs: identical inputs and seeds give the same numbers.
     pub fn commit(self) -> Result<(), StoreError> {
+        super::integrity::seal(&self.tmp)?;
         match fs::rename(&self.tmp, &self.dest) {
             Ok(()) => Ok(()),
             Err(_) if self.dest.is_dir() => {
@@ -326,14 +352,21 @@ mod tests {
         let store = Store::open(dir.path(), "h", "x", false).unwrap();
         let dest = store.point_dir("p1");
         let s = Staging::begin(&dest, "all").unwrap();
+        // A second shard computing the same unit at the same time.
+        let other = Staging::begin(&dest, "1of2").unwrap();
         fs::write(s.tmp.join("result.json"), "{}").unwrap();
         assert!(!dest.exists());
         s.commit().unwrap();
         assert!(dest.join("result.json").is_file());
-        // A second publication of the same unit keeps the first.
-        let s = Staging::begin(&dest, "all").unwrap();
-        s.commit().unwrap();
+        super::super::integrity::verify(&dest, &["result.json"]).unwrap();
+        // Its later publication keeps the first.
+        other.commit().unwrap();
         assert!(dest.join("result.json").is_file());
+        // A unit begun again (its folder did not verify) replaces the folder.
+        let s = Staging::begin(&dest, "all").unwrap();
+        assert!(!dest.exists());
+        s.commit().unwrap();
+        assert!(!dest.join("result.json").exists());
         // Stale temp folders of this shard are cleaned, others' kept.
         fs::create_dir_all(store.point_dir("p2.tmp-all")).unwrap();
         fs::create_dir_all(store.point_dir("p3.tmp-1of2")).unwrap();

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::SweepConfig;
 use super::grid::Grid;
+use super::integrity;
 use super::progress::Progress;
 use super::records;
 use super::stages::{FitKind, FitOutcome, Stages};
@@ -54,11 +55,25 @@ struct Stamp {
     points: usize,
 }
 
-/// Whether `report/index.md` exists and was built from all `points` grid points.
-pub fn is_current(store: &Store, points: usize) -> bool {
-    let stamp = store.report_dir().join("complete.json");
-    store.report_dir().join("index.md").is_file()
-        && store::read_json::<Stamp>(&stamp).is_ok_and(|s| s.points == points)
+/// Whether the report is current: built from all `points` grid points, and `results/` and
+/// `report/` verify against their checksums (`Err` says what does not).
+pub fn is_current(store: &Store, points: usize) -> Result<(), String> {
+    let (results, report) = (store.results_dir(), store.report_dir());
+    if !report.join("index.md").is_file() {
+        return Err("report/index.md is missing".into());
+    }
+    integrity::verify(
+        &results,
+        &["points.csv", "points.json", "fit-data.csv", "fits.json"],
+    )
+    .map_err(|e| format!("results/{e}"))?;
+    integrity::verify(&report, &["index.md", "complete.json"])
+        .map_err(|e| format!("report/{e}"))?;
+    match store::read_json::<Stamp>(&report.join("complete.json")) {
+        Ok(s) if s.points == points => Ok(()),
+        Ok(s) => Err(format!("built from {} of {points} points", s.points)),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 /// Builds the report from every point result in the folder.
@@ -158,6 +173,8 @@ pub fn build(
         },
     )
     .map_err(|e| e.to_string())?;
+    integrity::seal(&results).map_err(|e| e.to_string())?;
+    integrity::seal(&report).map_err(|e| e.to_string())?;
     progress.line(&format!("report written: {}", index.display()));
     Ok(ReportSummary {
         points: points.len(),

@@ -2,16 +2,12 @@
 //! markers of its units (`docs/sweep.md`, "Output layout").
 
 use super::super::config::{ConfigSource, SweepConfig};
-use super::super::grid::{Grid, PebbleKey, PebbleKind, Point};
+use super::super::grid::{Grid, PebbleKey, PebbleKind};
 use super::super::progress::Progress;
+use super::super::records::{check_unit, Stored};
 use super::super::stages::Stages;
 use super::super::store::{self, Store};
 use super::options::{RunOptions, SweepError};
-
-/// Whether point `p` has a published result.
-pub(super) fn point_done(store: &Store, p: &Point) -> bool {
-    store.point_dir(&p.id()).join("result.json").is_file()
-}
 
 /// One invocation: its config, options, results folder, grid and progress output.
 pub(super) struct Runner<'a> {
@@ -63,9 +59,9 @@ impl<'a> Runner<'a> {
         )
     }
 
-    /// Whether prepared unit `id` is published (its `info.json` is written last).
+    /// Whether prepared unit `id` is published and verifies against its checksums.
     pub(super) fn unit_done(&self, id: &str) -> bool {
-        self.store.pebble_dir(id).join("info.json").is_file()
+        matches!(check_unit(&self.store, id), Stored::Valid(_))
     }
 
     /// Key of material `mi`'s pebble of `kind` at `phi_s`.

@@ -5,10 +5,10 @@ use std::path::Path;
 use super::super::config::ConfigSource;
 use super::super::grid::{Grid, Point};
 use super::super::progress::Progress;
+use super::super::records::{check_point, Stored};
 use super::super::report;
 use super::super::stages::Stages;
 use super::super::store::Store;
-use super::context::point_done;
 use super::options::{Outcome, SweepError};
 use super::pool::with_threads;
 
@@ -24,11 +24,20 @@ pub fn run_merge(
     let cfg = src.parse()?;
     let progress = Progress::new(Some(&store.log_path()), quiet).map_err(SweepError::Log)?;
     let grid = Grid::new(&cfg);
-    let missing: Vec<&Point> = grid
-        .points
-        .iter()
-        .filter(|p| !point_done(&store, p))
-        .collect();
+    let mut missing: Vec<&Point> = Vec::new();
+    for p in &grid.points {
+        match check_point(&store, p) {
+            Stored::Valid(_) => {}
+            Stored::Missing => missing.push(p),
+            Stored::Invalid(reason) => {
+                return Err(SweepError::Unverified {
+                    dir: out.to_path_buf(),
+                    id: p.id(),
+                    reason,
+                })
+            }
+        }
+    }
     if let Some(first) = missing.first() {
         return Err(SweepError::Incomplete {
             dir: out.to_path_buf(),

@@ -55,6 +55,16 @@ pub enum SweepError {
         /// A missing point id.
         first: String,
     },
+    /// `--merge` found a point whose stored files do not verify.
+    #[error("cannot merge {dir}: point {id}: stored files do not verify ({reason}); rerun its shard to redo it")]
+    Unverified {
+        /// Results folder.
+        dir: PathBuf,
+        /// The point.
+        id: String,
+        /// What failed.
+        reason: String,
+    },
     /// Thread pool setup.
     #[error("--threads: {0}")]
     Threads(String),

@@ -8,7 +8,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::super::grid::bcca_seed;
-use super::super::records::PebbleRecord;
+use super::super::records::{check_unit, PebbleRecord, Stored};
 use super::super::stages::{PebbleInfo, StageError};
 use super::super::store::{self, Staging};
 use super::context::Runner;
@@ -109,6 +109,11 @@ impl Runner<'_> {
         seed: Option<u64>,
         f: impl FnOnce(&Path) -> Result<PebbleInfo, StageError>,
     ) -> Result<PebbleInfo, SweepError> {
+        if let Stored::Invalid(why) = check_unit(&self.store, id) {
+            self.progress.line(&format!(
+                "pebble {id}: stored files do not verify ({why}); redoing it"
+            ));
+        }
         self.progress.line(&format!("{stage} {id} ..."));
         let staging = Staging::begin(&self.store.pebble_dir(id), &self.tag)?;
         let t = Instant::now();
@@ -125,8 +130,8 @@ impl Runner<'_> {
             seed,
             info: info.clone(),
         };
-        // info.json last: its presence marks the unit complete even if a file system without
-        // atomic directory renames is in use.
+        // info.json, then checksums.json (commit): a folder that verifies is complete even on
+        // a file system without atomic directory renames.
         store::write_json(&staging.tmp.join("info.json"), &rec)?;
         staging.commit()?;
         self.progress.line(&format!(

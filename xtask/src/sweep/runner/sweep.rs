@@ -6,11 +6,11 @@ use std::time::{Instant, SystemTime, UNIX_EPOCH};
 use super::super::config::{ConfigSource, SweepConfig};
 use super::super::cost::{self, CostEstimate};
 use super::super::grid::Point;
-use super::super::records::{PointResult, RunRecord};
+use super::super::records::{check_point, PointResult, RunRecord, Stored};
 use super::super::report;
 use super::super::stages::Stages;
 use super::super::store;
-use super::context::{point_done, Runner};
+use super::context::Runner;
 use super::options::{Outcome, RunOptions, SweepError};
 use super::pool::with_threads;
 
@@ -40,11 +40,20 @@ impl Runner<'_> {
         let started_unix = unix_now();
         let stale = self.store.clean_stale(&self.tag)?;
         let mine: Vec<&Point> = self.grid.shard_points(self.opts.shard);
-        let pending: Vec<Point> = mine
-            .iter()
-            .filter(|p| !point_done(&self.store, p))
-            .map(|p| (*p).clone())
-            .collect();
+        let mut pending: Vec<Point> = Vec::new();
+        for p in &mine {
+            match check_point(&self.store, p) {
+                Stored::Valid(_) => {}
+                Stored::Missing => pending.push((*p).clone()),
+                Stored::Invalid(why) => {
+                    self.progress.line(&format!(
+                        "point {}: stored files do not verify ({why}); redoing it",
+                        p.id()
+                    ));
+                    pending.push((*p).clone());
+                }
+            }
+        }
         let needs = if self.opts.prepare_only {
             // The preparation stage is sharded by material (each material's compression is
             // one sequential chain), not by point.
@@ -53,7 +62,9 @@ impl Runner<'_> {
             all.retain(|mi, _| shard.owns(*mi));
             all
         } else {
-            self.needs(&pending)
+            // Every unit of this shard's pebble chains, not only the pending points': a
+            // pebble that is missing or does not verify is redone before the report lists it.
+            self.needs(&mine)
         };
         let units_pending = self.pending_units(&needs);
         let whole = self.opts.shard.n == 1;
@@ -93,7 +104,14 @@ impl Runner<'_> {
                 ));
                 return Ok(Outcome::NothingToDo { points: mine.len() });
             }
-            if report::is_current(&self.store, self.grid.points.len()) {
+            let current = report::is_current(&self.store, self.grid.points.len());
+            if let Err(why) = &current {
+                if self.store.report_dir().exists() {
+                    self.progress
+                        .line(&format!("report: not current ({why}); rebuilding it"));
+                }
+            }
+            if current.is_ok() {
                 self.progress.line(&format!(
                     "sweep '{}' is complete ({} points): nothing to do. Report: {}",
                     self.cfg.name,
