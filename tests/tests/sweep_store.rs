@@ -7,6 +7,7 @@ use std::path::Path;
 
 use xtask::sweep::config::{ConfigSource, SweepConfig};
 use xtask::sweep::grid::{Grid, Shard};
+use xtask::sweep::lock::{Holder, Lock};
 use xtask::sweep::runner::{self, Outcome, RunOptions};
 use xtask::sweep::stages::CrateStages;
 
@@ -172,4 +173,79 @@ fn damaged_stored_files_are_redone_and_results_unchanged() {
         e.contains(&grid.points[0].id()) && e.contains("do not verify"),
         "{e}"
     );
+}
+
+/// Lock files left in a results folder.
+fn locks(out: &Path) -> Vec<String> {
+    std::fs::read_dir(out)
+        .expect("read out")
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".lock-"))
+        .collect()
+}
+
+#[test]
+fn second_run_is_refused_and_a_stale_lock_is_taken_over() {
+    let (src, cfg) = smoke();
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let out = tmp.path().join("locked");
+
+    // A run holding shard 1/2: the same shard and an unsharded run are refused, naming it.
+    let held = Lock::acquire(&out, "1of2").expect("first run's lock");
+    for shard in [Shard { k: 1, n: 2 }, Shard::ALL] {
+        let mut o = opts(&out);
+        o.shard = shard;
+        let e = runner::run_sweep(&src, &cfg, &o, &CrateStages)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("in use by another sweep"), "{e}");
+        assert!(
+            e.contains(&format!("1of2 run, pid {}", std::process::id())),
+            "{e}"
+        );
+    }
+    assert_eq!(
+        locks(&out),
+        [".lock-1of2.json"],
+        "a refused run leaves no lock"
+    );
+    drop(held);
+
+    // A lock left by a process that has exited (a crash, a kill -9) is taken over.
+    let mut child = std::process::Command::new(std::env::current_exe().expect("exe"))
+        .arg("--list")
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("spawn");
+    let dead_pid = child.id();
+    child.wait().expect("wait");
+    let dead = Holder {
+        pid: dead_pid,
+        ..Holder::this_process("all")
+    };
+    std::fs::write(
+        out.join(".lock-all.json"),
+        serde_json::to_string(&dead).expect("json"),
+    )
+    .expect("stale lock");
+    let o = runner::run_sweep(&src, &cfg, &opts(&out), &CrateStages).expect("takes over");
+    assert!(matches!(o, Outcome::Report(_)), "{o:?}");
+    let log = std::fs::read_to_string(out.join("sweep.log")).expect("log");
+    assert!(
+        log.contains("took over the stale lock") && log.contains(&format!("pid {dead_pid}")),
+        "{log}"
+    );
+    assert!(
+        locks(&out).is_empty(),
+        "the lock is released on exit: {:?}",
+        locks(&out)
+    );
+
+    // Released on error too: a run refused for another config leaves no lock behind.
+    let mut other = cfg.clone();
+    other.master_seed += 1;
+    let e = runner::run_sweep(&src, &other, &opts(&out), &CrateStages).unwrap_err();
+    assert!(e.to_string().contains("different configuration"), "{e}");
+    assert!(locks(&out).is_empty(), "{:?}", locks(&out));
 }

@@ -23,6 +23,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
+use super::lock::Lock;
+
 /// Errors of the results folder.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
@@ -59,6 +61,27 @@ pub enum StoreError {
     /// `--merge` on a folder that was never a sweep.
     #[error("{0} is not a sweep results folder (no manifest.json)")]
     NotASweep(PathBuf),
+    /// Another live run holds the folder (or this shard of it).
+    #[error(
+        "{dir} is in use by another sweep ({holder}); wait for it to finish. If no such run \
+         exists any more, delete {file}"
+    )]
+    Locked {
+        /// The results folder.
+        dir: PathBuf,
+        /// Who holds it.
+        holder: String,
+        /// The lock file.
+        file: PathBuf,
+    },
+    /// `--out` cannot be written.
+    #[error("cannot write to the results folder {dir}: {source}")]
+    Unwritable {
+        /// The folder.
+        dir: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
     /// A grid point with no published result.
     #[error("point {id} has no result")]
     Missing {
@@ -144,6 +167,48 @@ impl Store {
     /// Opens (creating if needed) a folder for a config with hash `hash`. With `force`, a folder
     /// made by another config is renamed aside (never deleted) and a fresh one started.
     pub fn open(root: &Path, hash: &str, name: &str, force: bool) -> Result<Self, StoreError> {
+        Self::open_with(root, hash, name, force, None)
+    }
+
+    /// [`Store::open`] for a run holding `lock` on `root`: `--force` moves the folder aside
+    /// only while no other live run holds a lock there, and keeps `lock` in the fresh folder.
+    pub fn open_locked(
+        root: &Path,
+        hash: &str,
+        name: &str,
+        force: bool,
+        lock: &mut Lock,
+    ) -> Result<Self, StoreError> {
+        Self::open_with(root, hash, name, force, Some(lock))
+    }
+
+    fn open_with(
+        root: &Path,
+        hash: &str,
+        name: &str,
+        force: bool,
+        mut lock: Option<&mut Lock>,
+    ) -> Result<Self, StoreError> {
+        let mut move_aside = |root: &Path| -> Result<(), StoreError> {
+            if let Some(lock) = lock.as_deref_mut() {
+                if let Some(h) = lock.others_alive(root)? {
+                    return Err(StoreError::Locked {
+                        dir: root.to_path_buf(),
+                        holder: h.to_string(),
+                        file: root.join(format!(".lock-{}.json", h.shard)),
+                    });
+                }
+            }
+            let aside = (1..)
+                .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
+                .find(|p| !p.exists())
+                .unwrap_or_else(|| root.with_extension("stale"));
+            io(root, fs::rename(root, &aside))?;
+            if let Some(lock) = lock.as_deref_mut() {
+                lock.move_from(&aside, root)?;
+            }
+            Ok(())
+        };
         let store = Self {
             root: root.to_path_buf(),
         };
@@ -158,22 +223,14 @@ impl Store {
                         expected: hash.to_string(),
                     });
                 }
-                let aside = (1..)
-                    .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
-                    .find(|p| !p.exists())
-                    .unwrap_or_else(|| root.with_extension("stale"));
-                io(root, fs::rename(root, &aside))?;
+                move_aside(root)?;
             }
         } else if root.is_dir() && has_visible_entries(root)? {
             // A non-empty folder that is not a sweep: do not scatter results into it.
             if !force {
                 return Err(StoreError::NotEmpty(root.to_path_buf()));
             }
-            let aside = (1..)
-                .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
-                .find(|p| !p.exists())
-                .unwrap_or_else(|| root.with_extension("stale"));
-            io(root, fs::rename(root, &aside))?;
+            move_aside(root)?;
         }
         // The manifest first: a second shard starting at the same moment on shared storage
         // then finds a sweep folder (or an empty one), never a half-made one.

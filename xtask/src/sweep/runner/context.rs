@@ -3,6 +3,7 @@
 
 use super::super::config::{ConfigSource, SweepConfig};
 use super::super::grid::{Grid, PebbleKey, PebbleKind};
+use super::super::lock::Lock;
 use super::super::progress::Progress;
 use super::super::records::{check_unit, Stored};
 use super::super::stages::Stages;
@@ -18,6 +19,8 @@ pub(super) struct Runner<'a> {
     pub(super) grid: Grid,
     pub(super) progress: Progress,
     pub(super) tag: String,
+    /// Held until the run ends (dropped with the runner, also on error).
+    _lock: Lock,
 }
 
 impl<'a> Runner<'a> {
@@ -28,10 +31,21 @@ impl<'a> Runner<'a> {
         opts: &'a RunOptions,
         stages: &'a dyn Stages,
     ) -> Result<Self, SweepError> {
-        let store = Store::open(&opts.out, &cfg.numbers_hash(), &cfg.name, opts.force)?;
+        let tag = opts.shard.tag();
+        let mut lock = Lock::acquire(&opts.out, &tag)?;
+        let store = Store::open_locked(
+            &opts.out,
+            &cfg.numbers_hash(),
+            &cfg.name,
+            opts.force,
+            &mut lock,
+        )?;
         store::write_atomic(&store.config_path(), src.text.as_bytes())?;
         let progress =
             Progress::new(Some(&store.log_path()), opts.quiet).map_err(SweepError::Log)?;
+        for note in &lock.taken_over {
+            progress.line(note);
+        }
         Ok(Self {
             cfg,
             opts,
@@ -39,7 +53,8 @@ impl<'a> Runner<'a> {
             grid: Grid::new(cfg),
             store,
             progress,
-            tag: opts.shard.tag(),
+            tag,
+            _lock: lock,
         })
     }
 

@@ -4,6 +4,7 @@ use std::path::Path;
 
 use super::super::config::ConfigSource;
 use super::super::grid::{Grid, Point};
+use super::super::lock::{Lock, MERGE_TAG};
 use super::super::progress::Progress;
 use super::super::records::{check_point, Stored};
 use super::super::report;
@@ -20,9 +21,13 @@ pub fn run_merge(
     stages: &dyn Stages,
 ) -> Result<Outcome, SweepError> {
     let (store, _manifest) = Store::open_existing(out)?;
+    let lock = Lock::acquire(out, MERGE_TAG)?;
     let src = ConfigSource::locate(&store.config_path().display().to_string())?;
     let cfg = src.parse()?;
     let progress = Progress::new(Some(&store.log_path()), quiet).map_err(SweepError::Log)?;
+    for note in &lock.taken_over {
+        progress.line(note);
+    }
     let grid = Grid::new(&cfg);
     let mut missing: Vec<&Point> = Vec::new();
     for p in &grid.points {
