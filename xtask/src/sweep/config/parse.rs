@@ -3,6 +3,7 @@
 
 use std::ops::Range;
 
+use jkr_contact::engine::MAX_DT_OVER_TC;
 use jkr_contact::Material;
 use toml::Spanned;
 
@@ -81,6 +82,27 @@ struct Validator<'a> {
 }
 
 impl Validator<'_> {
+    /// Checks that `name` (the config's name, a material's name) can be a folder name in the
+    /// results folder: the sweep writes `sweep-out/<name>` and `points/<material>_...`, so a
+    /// name with a path separator or `..` could write outside the chosen output folder.
+    fn file_name(&self, span: Range<usize>, key: &str, n: &str) -> Result<(), ConfigError> {
+        let ok = !n.is_empty()
+            && n.len() <= 100
+            && !n.starts_with('.')
+            && n.chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'));
+        if ok {
+            return Ok(());
+        }
+        Err(self.err(
+            span,
+            key,
+            format!("{n:?}"),
+            "names become folder names: use 1-100 of A-Z a-z 0-9 _ - . (not starting with '.'; \
+             no '/' or '..')",
+        ))
+    }
+
     fn err(
         &self,
         span: Range<usize>,
@@ -112,6 +134,20 @@ impl Validator<'_> {
         key: &str,
     ) -> Result<Option<f64>, ConfigError> {
         v.as_ref().map(|v| self.positive(v, key)).transpose()
+    }
+
+    /// An optional time step in t_c: positive and at most the engine's stability limit.
+    fn opt_dt(&self, v: &Option<Spanned<f64>>, key: &str) -> Result<Option<f64>, ConfigError> {
+        let dt = self.opt_positive(v, key)?;
+        match (v, dt) {
+            (Some(v), Some(x)) if x > MAX_DT_OVER_TC => Err(self.err(
+                v.span(),
+                key,
+                x,
+                &format!("must be <= {MAX_DT_OVER_TC} (the engine's stability limit)"),
+            )),
+            _ => Ok(dt),
+        }
     }
 
     fn count(&self, v: &Spanned<i64>, key: &str, min: i64) -> Result<u64, ConfigError> {
@@ -174,6 +210,7 @@ impl Validator<'_> {
                 "BCCA needs a power of two (e.g. 256, 2048, 16384)",
             ));
         }
+        self.file_name(raw.name.span(), "name", raw.name.get_ref())?;
         let pebbles = PebbleConfig {
             cell_monomers: cell as usize,
             eight_cell: p.eight_cell,
@@ -182,7 +219,7 @@ impl Validator<'_> {
                 "pebbles.compression_strain_rate",
             )?,
             chain_compression: p.chain_compression,
-            dt_over_tc: self.opt_positive(&p.dt_over_tc, "pebbles.dt_over_tc")?,
+            dt_over_tc: self.opt_dt(&p.dt_over_tc, "pebbles.dt_over_tc")?,
             relax_max_steps: p
                 .relax_max_steps
                 .as_ref()
@@ -211,12 +248,14 @@ impl Validator<'_> {
 
         let c = &raw.collision;
         let dt = self.positive(&c.dt_over_tc, "collision.dt_over_tc")?;
-        if dt > 0.5 {
+        if dt > MAX_DT_OVER_TC {
             return Err(self.err(
                 c.dt_over_tc.span(),
                 "collision.dt_over_tc",
                 dt,
-                "must be <= 0.5 (the integrator is unstable beyond; 0.05-0.1 is usual)",
+                &format!(
+                    "must be <= {MAX_DT_OVER_TC} (the engine's stability limit; 0.05-0.1 is usual)"
+                ),
             ));
         }
         let k_n = *c.k_n.get_ref();
@@ -272,6 +311,11 @@ impl Validator<'_> {
                     &e.to_string(),
                 )
             })?;
+            self.file_name(
+                m.material.span(),
+                &format!("materials[{i}].material"),
+                &material.name,
+            )?;
             if materials
                 .iter()
                 .any(|g: &MaterialGrid| g.material.name == material.name)
@@ -318,8 +362,23 @@ impl Validator<'_> {
                 "must be finite and >= 0",
             ));
         }
+        for name in f.materials.get_ref() {
+            if !materials.iter().any(|g| &g.material.name == name) {
+                let grid: Vec<&str> = materials.iter().map(|g| g.material.name.as_str()).collect();
+                return Err(self.err(
+                    f.materials.span(),
+                    "fit.materials",
+                    format!("{:?}", f.materials.get_ref()),
+                    &format!(
+                        "fit material '{name}' is not in the grid; each must be one of the \
+                         [[materials]]: {}",
+                        grid.join(", ")
+                    ),
+                ));
+            }
+        }
         let fit = FitConfig {
-            materials: f.materials.clone(),
+            materials: f.materials.get_ref().clone(),
             fiducial_v0_min_cm_s: v0_min,
             c_range: self.range(&f.c_range, "fit.c_range")?,
             c_con_range: self.range(&f.c_con_range, "fit.c_con_range")?,
@@ -327,7 +386,7 @@ impl Validator<'_> {
         };
 
         Ok(SweepConfig {
-            name: raw.name,
+            name: raw.name.get_ref().clone(),
             description: raw.description,
             master_seed: raw.master_seed,
             pebbles,

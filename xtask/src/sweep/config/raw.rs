@@ -8,7 +8,7 @@ use toml::Spanned;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawConfig {
-    pub(super) name: String,
+    pub(super) name: Spanned<String>,
     #[serde(default)]
     pub(super) description: String,
     pub(super) master_seed: u64,
@@ -74,7 +74,7 @@ pub(super) struct RawMaterialGrid {
 #[serde(deny_unknown_fields)]
 pub(super) struct RawFit {
     #[serde(default = "default_fit_materials")]
-    pub(super) materials: Vec<String>,
+    pub(super) materials: Spanned<Vec<String>>,
     #[serde(default = "zero_spanned")]
     pub(super) fiducial_v0_min_cm_s: Spanned<f64>,
     #[serde(default = "default_c_range")]
@@ -103,8 +103,8 @@ fn zero_spanned() -> Spanned<f64> {
 fn default_true() -> bool {
     true
 }
-fn default_fit_materials() -> Vec<String> {
-    vec!["ice".into()]
+fn default_fit_materials() -> Spanned<Vec<String>> {
+    Spanned::new(0..0, vec!["ice".into()])
 }
 fn default_c_range() -> Spanned<Vec<f64>> {
     Spanned::new(0..0, vec![0.05, 50.0])

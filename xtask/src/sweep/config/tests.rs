@@ -131,3 +131,58 @@ fn hash_ignores_fit_and_grid_lists_but_not_physics() {
     b.collision.dt_over_tc *= 0.5;
     assert_ne!(a.numbers_hash(), b.numbers_hash());
 }
+
+#[test]
+fn names_that_could_leave_the_output_folder_are_refused() {
+    for bad in ["../../x", "a/b", ".hidden", "..", ""] {
+        let text = smoke_with("name = \"smoke\"", &format!("name = {bad:?}"));
+        let e = src(&text).parse().unwrap_err().to_string();
+        assert!(
+            e.contains("key `name`") && e.contains("folder names"),
+            "{bad}: {e}"
+        );
+        assert!(e.contains("test.toml:4:"), "{e}");
+    }
+    // A material file whose name would escape points/ and pebbles/.
+    let dir = tempfile::tempdir().unwrap();
+    let mut m = jkr_contact::Material::ice();
+    m.name = "../../evil".into();
+    std::fs::write(
+        dir.path().join("evil.json"),
+        serde_json::to_string(&m).unwrap(),
+    )
+    .unwrap();
+    let mut s = src(&smoke_with(
+        "material = \"ice\"",
+        "material = \"evil.json\"",
+    ));
+    s.base_dir = dir.path().to_path_buf();
+    let e = s.parse().unwrap_err().to_string();
+    assert!(
+        e.contains("materials[0].material") && e.contains("../../evil"),
+        "{e}"
+    );
+}
+
+#[test]
+fn time_steps_above_the_engine_limit_and_foreign_fit_materials_are_refused() {
+    let max = jkr_contact::engine::MAX_DT_OVER_TC;
+    let text = smoke_with("dt_over_tc = 0.1", "dt_over_tc = 0.4");
+    let e = src(&text).parse().unwrap_err().to_string();
+    assert!(
+        e.contains("collision.dt_over_tc") && e.contains(&format!("<= {max}")),
+        "{e}"
+    );
+    let text = smoke_with("[pebbles]\n", "[pebbles]\ndt_over_tc = 0.31\n");
+    let e = src(&text).parse().unwrap_err().to_string();
+    assert!(
+        e.contains("pebbles.dt_over_tc") && e.contains(&format!("<= {max}")),
+        "{e}"
+    );
+    let text = smoke_with("materials = [\"ice\"]", "materials = [\"silicate\"]");
+    let e = src(&text).parse().unwrap_err().to_string();
+    assert!(
+        e.contains("fit.materials") && e.contains("'silicate' is not in the grid"),
+        "{e}"
+    );
+}
