@@ -130,7 +130,10 @@ impl Lock {
     /// Takes the lock of shard `tag` on folder `root` (created if needed): refuses, naming the
     /// holder, while a live conflicting run holds one; takes over stale ones.
     pub fn acquire(root: &Path, tag: &str) -> Result<Self, StoreError> {
-        store::io(root, fs::create_dir_all(root))?;
+        fs::create_dir_all(root).map_err(|source| StoreError::Unwritable {
+            dir: root.to_path_buf(),
+            source,
+        })?;
         let path = root.join(lock_name(tag));
         let me = Holder::this_process(tag);
         let text = serde_json::to_string_pretty(&me).unwrap_or_default();

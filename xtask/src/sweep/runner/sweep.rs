@@ -1,6 +1,7 @@
 //! One sweep invocation from start to end: what is pending, the cost check, the preparation
 //! and collision stages, the run record, and the report once the whole grid is done.
 
+use std::path::{Path, PathBuf};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use super::super::config::{ConfigSource, SweepConfig};
@@ -30,7 +31,88 @@ pub fn run_sweep(
     stages: &dyn Stages,
 ) -> Result<Outcome, SweepError> {
     let threads = opts.threads;
-    with_threads(threads, || Runner::new(src, cfg, opts, stages)?.run())?
+    let fresh = FreshFolder::note(&opts.out);
+    let r = with_threads(threads, || Runner::new(src, cfg, opts, stages)?.run())?;
+    if matches!(r, Err(SweepError::NeedsYes(_))) {
+        // A refused run leaves nothing behind (the runner and its lock are dropped by now).
+        fresh.undo();
+    }
+    r
+}
+
+/// What a run is about to create for its results folder, so that a refused run can remove it.
+enum FreshFolder {
+    /// The folder existed with something in it: nothing to undo.
+    Existing,
+    /// The folder existed, empty: undo empties it again.
+    Empty(PathBuf),
+    /// The folder did not exist: undo removes this topmost missing ancestor (or the folder).
+    Created(PathBuf),
+}
+
+impl FreshFolder {
+    fn note(out: &Path) -> Self {
+        if out.is_dir() {
+            return match std::fs::read_dir(out).map(|mut d| d.next().is_none()) {
+                Ok(true) => Self::Empty(out.to_path_buf()),
+                _ => Self::Existing,
+            };
+        }
+        if out.exists() {
+            return Self::Existing;
+        }
+        let mut top = out.to_path_buf();
+        while let Some(parent) = top.parent() {
+            if parent.as_os_str().is_empty() || parent.exists() {
+                break;
+            }
+            top = parent.to_path_buf();
+        }
+        Self::Created(top)
+    }
+
+    /// Removes what the run created, unless another run has put a lock there meanwhile.
+    fn undo(&self) {
+        let (Self::Empty(dir) | Self::Created(dir)) = self else {
+            return;
+        };
+        let busy = walk_has_lock(dir);
+        if busy {
+            return;
+        }
+        match self {
+            Self::Created(top) => {
+                let _ = std::fs::remove_dir_all(top);
+            }
+            _ => {
+                if let Ok(entries) = std::fs::read_dir(dir) {
+                    for e in entries.filter_map(Result::ok) {
+                        let p = e.path();
+                        let _ = if p.is_dir() {
+                            std::fs::remove_dir_all(&p)
+                        } else {
+                            std::fs::remove_file(&p)
+                        };
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Whether a lock file of another run lies in `dir` or below (at most a few levels deep).
+fn walk_has_lock(dir: &Path) -> bool {
+    fn go(d: &Path, depth: usize) -> bool {
+        let Ok(entries) = std::fs::read_dir(d) else {
+            return false;
+        };
+        entries.filter_map(Result::ok).any(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with(".lock-")
+                || (depth < 3 && e.path().is_dir() && go(&e.path(), depth + 1))
+        })
+    }
+    go(dir, 0)
 }
 
 impl Runner<'_> {

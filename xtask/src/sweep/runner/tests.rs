@@ -271,3 +271,38 @@ fn other_config_in_folder_is_refused() {
     .unwrap_err();
     assert!(e.to_string().contains("different configuration"), "{e}");
 }
+
+#[test]
+fn refused_run_leaves_nothing_and_unwritable_out_is_named() {
+    let mut src = ConfigSource::locate("paper").unwrap();
+    src.origin = "test".into();
+    let cfg = src.parse().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let fake = Fake::default();
+    // A new folder (and its new parent) and an existing empty one: both left as they were.
+    let new = dir.path().join("sweep-out").join("paper");
+    let e = run_sweep(&src, &cfg, &opts(&new, Shard::ALL), &fake).unwrap_err();
+    assert!(e.to_string().contains("--yes"), "{e}");
+    assert!(
+        !dir.path().join("sweep-out").exists(),
+        "a refused run left files"
+    );
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    run_sweep(&src, &cfg, &opts(&empty, Shard::ALL), &fake).unwrap_err();
+    assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0);
+    assert_eq!(fake.compressions.load(Ordering::SeqCst), 0);
+
+    // --out that cannot be a folder fails before any step, naming it.
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let (src, cfg) = setup();
+    let e = run_sweep(&src, &cfg, &opts(&file, Shard::ALL), &fake)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("cannot write to the results folder") && e.contains("a-file"),
+        "{e}"
+    );
+    assert_eq!(fake.collisions.load(Ordering::SeqCst), 0);
+}
