@@ -36,7 +36,7 @@ impl Runner<'_> {
                     Err(e) => self.progress.line(&format!("point {} FAILED: {e}", p.id())),
                 }
                 self.progress.inc();
-                r
+                r.map_err(|e| format!("point {}: {e}", p.id()))
             })
             .collect()
     }

@@ -20,6 +20,8 @@ use super::{run_merge, run_sweep, Outcome, RunOptions};
 struct Fake {
     collisions: AtomicUsize,
     compressions: AtomicUsize,
+    /// Collisions at this v0 fail.
+    fail_v0: std::sync::Mutex<Option<f64>>,
 }
 
 fn info() -> PebbleInfo {
@@ -76,6 +78,12 @@ impl Stages for Fake {
         _: &Path,
     ) -> Result<CollisionOutput, StageError> {
         self.collisions.fetch_add(1, Ordering::SeqCst);
+        if *self.fail_v0.lock().unwrap() == Some(v0) {
+            return Err(StageError::Failed {
+                stage: "collide",
+                message: "injected failure".into(),
+            });
+        }
         let p = std::fs::read_to_string(pebble).unwrap();
         let x = (seed % 1000) as f64 / 1e4 + v0.log10() / 10.0 + p.len() as f64 / 1e3;
         Ok(CollisionOutput {
@@ -305,4 +313,34 @@ fn refused_run_leaves_nothing_and_unwritable_out_is_named() {
         "{e}"
     );
     assert_eq!(fake.collisions.load(Ordering::SeqCst), 0);
+}
+
+#[test]
+fn report_needs_every_point_a_failed_one_is_named() {
+    let (src, cfg) = setup();
+    let grid = Grid::new(&cfg);
+    let dir = tempfile::tempdir().unwrap();
+    let fake = Fake::default();
+    let bad = grid.points[0].clone();
+    *fake.fail_v0.lock().unwrap() = Some(bad.v0_cm_s);
+    let e = run_sweep(&src, &cfg, &opts(dir.path(), Shard::ALL), &fake)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("injected failure") && e.contains(&bad.id()),
+        "{e}"
+    );
+    assert!(!dir.path().join("report/index.md").exists());
+    assert!(!dir.path().join("results/points.csv").exists());
+    let store = Store {
+        root: dir.path().to_path_buf(),
+    };
+    let e = load_points(&store, &grid).unwrap_err().to_string();
+    assert!(e.contains("has no result"), "{e}");
+    *fake.fail_v0.lock().unwrap() = None;
+    let o = run_sweep(&src, &cfg, &opts(dir.path(), Shard::ALL), &fake).unwrap();
+    let Outcome::Report(summary) = o else {
+        panic!("{o:?}")
+    };
+    assert_eq!(summary.points, grid.points.len());
 }
