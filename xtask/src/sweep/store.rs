@@ -4,6 +4,7 @@
 //! ```text
 //! OUT/
 //!   manifest.json              config hash, code version (refuses a mismatched config)
+//!   .lock-<shard>.json         the run holding the folder or shard (`lock`)
 //!   sweep.toml                 the config that made it
 //!   sweep.log                  every log line of every run (appended)
 //!   pebbles/<pebble-id>/       aggregate.json, info.json (+ pressure.csv)
@@ -17,6 +18,7 @@
 //! when complete. A folder without the `.tmp-` suffix is therefore always complete, a killed run
 //! leaves only temp folders (removed on the next run of the same shard), and two shards writing
 //! the same pebble on shared storage cannot tear it: the second rename fails and is ignored.
+//! Every published folder is sealed with a `checksums.json` (`integrity`) before the rename.
 
 use std::fs;
 use std::path::{Path, PathBuf};
