@@ -10,7 +10,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::config::fnv1a64;
-use super::store::{self, StoreError};
+use super::files::{self as store, StoreError};
 
 /// The sidecar file of a sealed folder.
 pub const CHECKSUM_FILE: &str = "checksums.json";

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::store::{self, StoreError};
+use super::files::{self as store, StoreError};
 
 /// Tag of `--merge`'s lock (exclusive with every run, like an unsharded one).
 pub const MERGE_TAG: &str = "merge";

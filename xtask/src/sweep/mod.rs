@@ -2,13 +2,14 @@
 //!
 //! One job per module: `config` (the TOML file), `grid` (points, ids, seeds, shards), `stages`
 //! (the only module that calls the physics crates), `store` (results folder, atomic
-//! publication), `integrity` (checksums of stored folders), `lock` (one run per folder and
-//! shard), `records` (the stored results and their loaders), `runner` (the run itself), `cost`
-//! (estimates), `progress` (bar and log), `report` (the output; `plot` draws its SVGs),
-//! `slurm` (cluster scripts).
+//! publication; `files` its error type and file primitives), `integrity` (checksums of stored
+//! folders), `lock` (one run per folder and shard), `records` (the stored results and their
+//! loaders), `runner` (the run itself), `cost` (estimates), `progress` (bar and log), `report`
+//! (the output; `plot` draws its SVGs), `slurm` (cluster scripts).
 
 pub mod config;
 pub mod cost;
+pub mod files;
 pub mod grid;
 pub mod integrity;
 pub mod lock;
