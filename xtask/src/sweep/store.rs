@@ -4,6 +4,7 @@
 //! ```text
 //! OUT/
 //!   manifest.json              config hash, code version (refuses a mismatched config)
+//!   .lock-<shard>.json         the run holding the folder or shard (`lock`)
 //!   sweep.toml                 the config that made it
 //!   sweep.log                  every log line of every run (appended)
 //!   pebbles/<pebble-id>/       aggregate.json, info.json (+ pressure.csv)
@@ -17,91 +18,15 @@
 //! when complete. A folder without the `.tmp-` suffix is therefore always complete, a killed run
 //! leaves only temp folders (removed on the next run of the same shard), and two shards writing
 //! the same pebble on shared storage cannot tear it: the second rename fails and is ignored.
+//! Every published folder is sealed with a `checksums.json` (`integrity`) before the rename.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use serde::{Deserialize, Serialize};
 
-/// Errors of the results folder.
-#[derive(Debug, thiserror::Error)]
-pub enum StoreError {
-    /// Filesystem error with the path.
-    #[error("{path}: {source}")]
-    Io {
-        /// The path.
-        path: PathBuf,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// A JSON file that does not parse.
-    #[error("{path}: malformed JSON: {source}")]
-    Json {
-        /// The path.
-        path: PathBuf,
-        /// The error.
-        source: serde_json::Error,
-    },
-    /// The folder was made by a different config.
-    #[error(
-        "results folder {dir} was made by a different configuration (config hash {found}, this \
-         config {expected}); its points cannot be mixed with this config's. Use another --out, or \
-         --force to move it aside to {dir}.stale-N and start fresh"
-    )]
-    ConfigMismatch {
-        /// The folder.
-        dir: PathBuf,
-        /// Hash in the manifest.
-        found: String,
-        /// Hash of this config.
-        expected: String,
-    },
-    /// `--merge` on a folder that was never a sweep.
-    #[error("{0} is not a sweep results folder (no manifest.json)")]
-    NotASweep(PathBuf),
-    /// `--out` names a non-empty folder that is not a sweep.
-    #[error(
-        "{0} is not empty and is not a sweep results folder (no manifest.json); use another \
-         --out, or --force to move it aside and start fresh"
-    )]
-    NotEmpty(PathBuf),
-}
-
-/// Attaches the path to an I/O error.
-pub fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, StoreError> {
-    r.map_err(|source| StoreError::Io {
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
-/// Creates the folder, then writes `bytes` to `path` with `jkr_contact::io::write_atomically`.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    io(dir, fs::create_dir_all(dir))?;
-    jkr_contact::io::write_atomically(path, bytes).map_err(|e| {
-        let jkr_contact::io::WriteError::Io { path, source } = e;
-        StoreError::Io { path, source }
-    })
-}
-
-/// Pretty JSON, atomically.
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), StoreError> {
-    let text = serde_json::to_string_pretty(value).map_err(|source| StoreError::Json {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    write_atomic(path, text.as_bytes())
-}
-
-/// Reads JSON.
-pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, StoreError> {
-    let text = io(path, fs::read_to_string(path))?;
-    serde_json::from_str(&text).map_err(|source| StoreError::Json {
-        path: path.to_path_buf(),
-        source,
-    })
-}
+pub use super::files::{io, read_json, write_atomic, write_json, StoreError};
+use super::lock::Lock;
 
 /// What `manifest.json` holds.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -130,6 +55,48 @@ impl Store {
     /// Opens (creating if needed) a folder for a config with hash `hash`. With `force`, a folder
     /// made by another config is renamed aside (never deleted) and a fresh one started.
     pub fn open(root: &Path, hash: &str, name: &str, force: bool) -> Result<Self, StoreError> {
+        Self::open_with(root, hash, name, force, None)
+    }
+
+    /// [`Store::open`] for a run holding `lock` on `root`: `--force` moves the folder aside
+    /// only while no other live run holds a lock there, and keeps `lock` in the fresh folder.
+    pub fn open_locked(
+        root: &Path,
+        hash: &str,
+        name: &str,
+        force: bool,
+        lock: &mut Lock,
+    ) -> Result<Self, StoreError> {
+        Self::open_with(root, hash, name, force, Some(lock))
+    }
+
+    fn open_with(
+        root: &Path,
+        hash: &str,
+        name: &str,
+        force: bool,
+        mut lock: Option<&mut Lock>,
+    ) -> Result<Self, StoreError> {
+        let mut move_aside = |root: &Path| -> Result<(), StoreError> {
+            if let Some(lock) = lock.as_deref_mut() {
+                if let Some(h) = lock.others_alive(root)? {
+                    return Err(StoreError::Locked {
+                        dir: root.to_path_buf(),
+                        holder: h.to_string(),
+                        file: root.join(format!(".lock-{}.json", h.shard)),
+                    });
+                }
+            }
+            let aside = (1..)
+                .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
+                .find(|p| !p.exists())
+                .unwrap_or_else(|| root.with_extension("stale"));
+            io(root, fs::rename(root, &aside))?;
+            if let Some(lock) = lock.as_deref_mut() {
+                lock.move_from(&aside, root)?;
+            }
+            Ok(())
+        };
         let store = Self {
             root: root.to_path_buf(),
         };
@@ -144,22 +111,14 @@ impl Store {
                         expected: hash.to_string(),
                     });
                 }
-                let aside = (1..)
-                    .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
-                    .find(|p| !p.exists())
-                    .unwrap_or_else(|| root.with_extension("stale"));
-                io(root, fs::rename(root, &aside))?;
+                move_aside(root)?;
             }
         } else if root.is_dir() && has_visible_entries(root)? {
             // A non-empty folder that is not a sweep: do not scatter results into it.
             if !force {
                 return Err(StoreError::NotEmpty(root.to_path_buf()));
             }
-            let aside = (1..)
-                .map(|i| PathBuf::from(format!("{}.stale-{i}", root.display())))
-                .find(|p| !p.exists())
-                .unwrap_or_else(|| root.with_extension("stale"));
-            io(root, fs::rename(root, &aside))?;
+            move_aside(root)?;
         }
         // The manifest first: a second shard starting at the same moment on shared storage
         // then finds a sweep folder (or an empty one), never a half-made one.
@@ -237,7 +196,7 @@ impl Store {
             for entry in io(&dir, fs::read_dir(&dir))? {
                 let path = io(&dir, entry)?.path();
                 let name = path.file_name().and_then(|s| s.to_str()).unwrap_or("");
-                if name.ends_with(&suffix) {
+                if name.ends_with(&suffix) || name.ends_with(&format!(".bad-{tag}")) {
                     io(&path, fs::remove_dir_all(&path))?;
                     n += 1;
                 }
@@ -272,6 +231,17 @@ impl Staging {
     pub fn begin(dest: &Path, tag: &str) -> Result<Self, StoreError> {
         let name = dest.file_name().and_then(|s| s.to_str()).unwrap_or("unit");
         let tmp = dest.with_file_name(format!("{name}.tmp-{tag}"));
+        if dest.exists() {
+            // Callers begin a unit only when its published folder is absent or does not
+            // verify: set it aside by rename (atomic), then delete it.
+            let bad = dest.with_file_name(format!("{name}.bad-{tag}"));
+            if bad.exists() {
+                io(&bad, fs::remove_dir_all(&bad))?;
+            }
+            if fs::rename(dest, &bad).is_ok() {
+                io(&bad, fs::remove_dir_all(&bad))?;
+            }
+        }
         if tmp.exists() {
             io(&tmp, fs::remove_dir_all(&tmp))?;
         }
@@ -282,9 +252,10 @@ impl Staging {
         })
     }
 
-    /// Publishes the folder. If another process published the same unit first (shards on
+    /// Seals the folder (`integrity::seal`, written last) and publishes it. If another process published the same unit first (shards on
     /// shared storage), keeps theirs: identical inputs and seeds give the same numbers.
     pub fn commit(self) -> Result<(), StoreError> {
+        super::integrity::seal(&self.tmp)?;
         match fs::rename(&self.tmp, &self.dest) {
             Ok(()) => Ok(()),
             Err(_) if self.dest.is_dir() => {
@@ -326,14 +297,21 @@ mod tests {
         let store = Store::open(dir.path(), "h", "x", false).unwrap();
         let dest = store.point_dir("p1");
         let s = Staging::begin(&dest, "all").unwrap();
+        // A second shard computing the same unit at the same time.
+        let other = Staging::begin(&dest, "1of2").unwrap();
         fs::write(s.tmp.join("result.json"), "{}").unwrap();
         assert!(!dest.exists());
         s.commit().unwrap();
         assert!(dest.join("result.json").is_file());
-        // A second publication of the same unit keeps the first.
-        let s = Staging::begin(&dest, "all").unwrap();
-        s.commit().unwrap();
+        super::super::integrity::verify(&dest, &["result.json"]).unwrap();
+        // Its later publication keeps the first.
+        other.commit().unwrap();
         assert!(dest.join("result.json").is_file());
+        // A unit begun again (its folder did not verify) replaces the folder.
+        let s = Staging::begin(&dest, "all").unwrap();
+        assert!(!dest.exists());
+        s.commit().unwrap();
+        assert!(!dest.join("result.json").exists());
         // Stale temp folders of this shard are cleaned, others' kept.
         fs::create_dir_all(store.point_dir("p2.tmp-all")).unwrap();
         fs::create_dir_all(store.point_dir("p3.tmp-1of2")).unwrap();

@@ -2,16 +2,13 @@
 //! markers of its units (`docs/sweep.md`, "Output layout").
 
 use super::super::config::{ConfigSource, SweepConfig};
-use super::super::grid::{Grid, PebbleKey, PebbleKind, Point};
+use super::super::grid::{Grid, PebbleKey, PebbleKind};
+use super::super::lock::Lock;
 use super::super::progress::Progress;
+use super::super::records::{check_unit, Stored};
 use super::super::stages::Stages;
 use super::super::store::{self, Store};
 use super::options::{RunOptions, SweepError};
-
-/// Whether point `p` has a published result.
-pub(super) fn point_done(store: &Store, p: &Point) -> bool {
-    store.point_dir(&p.id()).join("result.json").is_file()
-}
 
 /// One invocation: its config, options, results folder, grid and progress output.
 pub(super) struct Runner<'a> {
@@ -22,6 +19,8 @@ pub(super) struct Runner<'a> {
     pub(super) grid: Grid,
     pub(super) progress: Progress,
     pub(super) tag: String,
+    /// Held until the run ends (dropped with the runner, also on error).
+    _lock: Lock,
 }
 
 impl<'a> Runner<'a> {
@@ -32,10 +31,21 @@ impl<'a> Runner<'a> {
         opts: &'a RunOptions,
         stages: &'a dyn Stages,
     ) -> Result<Self, SweepError> {
-        let store = Store::open(&opts.out, &cfg.numbers_hash(), &cfg.name, opts.force)?;
+        let tag = opts.shard.tag();
+        let mut lock = Lock::acquire(&opts.out, &tag)?;
+        let store = Store::open_locked(
+            &opts.out,
+            &cfg.numbers_hash(),
+            &cfg.name,
+            opts.force,
+            &mut lock,
+        )?;
         store::write_atomic(&store.config_path(), src.text.as_bytes())?;
         let progress =
             Progress::new(Some(&store.log_path()), opts.quiet).map_err(SweepError::Log)?;
+        for note in &lock.taken_over {
+            progress.line(note);
+        }
         Ok(Self {
             cfg,
             opts,
@@ -43,7 +53,8 @@ impl<'a> Runner<'a> {
             grid: Grid::new(cfg),
             store,
             progress,
-            tag: opts.shard.tag(),
+            tag,
+            _lock: lock,
         })
     }
 
@@ -63,9 +74,9 @@ impl<'a> Runner<'a> {
         )
     }
 
-    /// Whether prepared unit `id` is published (its `info.json` is written last).
+    /// Whether prepared unit `id` is published and verifies against its checksums.
     pub(super) fn unit_done(&self, id: &str) -> bool {
-        self.store.pebble_dir(id).join("info.json").is_file()
+        matches!(check_unit(&self.store, id), Stored::Valid(_))
     }
 
     /// Key of material `mi`'s pebble of `kind` at `phi_s`.

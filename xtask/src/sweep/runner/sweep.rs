@@ -1,16 +1,17 @@
 //! One sweep invocation from start to end: what is pending, the cost check, the preparation
 //! and collision stages, the run record, and the report once the whole grid is done.
 
+use std::path::{Path, PathBuf};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use super::super::config::{ConfigSource, SweepConfig};
 use super::super::cost::{self, CostEstimate};
 use super::super::grid::Point;
-use super::super::records::{PointResult, RunRecord};
+use super::super::records::{check_point, PointResult, RunRecord, Stored};
 use super::super::report;
 use super::super::stages::Stages;
 use super::super::store;
-use super::context::{point_done, Runner};
+use super::context::Runner;
 use super::options::{Outcome, RunOptions, SweepError};
 use super::pool::with_threads;
 
@@ -30,7 +31,88 @@ pub fn run_sweep(
     stages: &dyn Stages,
 ) -> Result<Outcome, SweepError> {
     let threads = opts.threads;
-    with_threads(threads, || Runner::new(src, cfg, opts, stages)?.run())?
+    let fresh = FreshFolder::note(&opts.out);
+    let r = with_threads(threads, || Runner::new(src, cfg, opts, stages)?.run())?;
+    if matches!(r, Err(SweepError::NeedsYes(_))) {
+        // A refused run leaves nothing behind (the runner and its lock are dropped by now).
+        fresh.undo();
+    }
+    r
+}
+
+/// What a run is about to create for its results folder, so that a refused run can remove it.
+enum FreshFolder {
+    /// The folder existed with something in it: nothing to undo.
+    Existing,
+    /// The folder existed, empty: undo empties it again.
+    Empty(PathBuf),
+    /// The folder did not exist: undo removes this topmost missing ancestor (or the folder).
+    Created(PathBuf),
+}
+
+impl FreshFolder {
+    fn note(out: &Path) -> Self {
+        if out.is_dir() {
+            return match std::fs::read_dir(out).map(|mut d| d.next().is_none()) {
+                Ok(true) => Self::Empty(out.to_path_buf()),
+                _ => Self::Existing,
+            };
+        }
+        if out.exists() {
+            return Self::Existing;
+        }
+        let mut top = out.to_path_buf();
+        while let Some(parent) = top.parent() {
+            if parent.as_os_str().is_empty() || parent.exists() {
+                break;
+            }
+            top = parent.to_path_buf();
+        }
+        Self::Created(top)
+    }
+
+    /// Removes what the run created, unless another run has put a lock there meanwhile.
+    fn undo(&self) {
+        let (Self::Empty(dir) | Self::Created(dir)) = self else {
+            return;
+        };
+        let busy = walk_has_lock(dir);
+        if busy {
+            return;
+        }
+        match self {
+            Self::Created(top) => {
+                let _ = std::fs::remove_dir_all(top);
+            }
+            _ => {
+                if let Ok(entries) = std::fs::read_dir(dir) {
+                    for e in entries.filter_map(Result::ok) {
+                        let p = e.path();
+                        let _ = if p.is_dir() {
+                            std::fs::remove_dir_all(&p)
+                        } else {
+                            std::fs::remove_file(&p)
+                        };
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Whether a lock file of another run lies in `dir` or below (at most a few levels deep).
+fn walk_has_lock(dir: &Path) -> bool {
+    fn go(d: &Path, depth: usize) -> bool {
+        let Ok(entries) = std::fs::read_dir(d) else {
+            return false;
+        };
+        entries.filter_map(Result::ok).any(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.starts_with(".lock-")
+                || (depth < 3 && e.path().is_dir() && go(&e.path(), depth + 1))
+        })
+    }
+    go(dir, 0)
 }
 
 impl Runner<'_> {
@@ -40,11 +122,20 @@ impl Runner<'_> {
         let started_unix = unix_now();
         let stale = self.store.clean_stale(&self.tag)?;
         let mine: Vec<&Point> = self.grid.shard_points(self.opts.shard);
-        let pending: Vec<Point> = mine
-            .iter()
-            .filter(|p| !point_done(&self.store, p))
-            .map(|p| (*p).clone())
-            .collect();
+        let mut pending: Vec<Point> = Vec::new();
+        for p in &mine {
+            match check_point(&self.store, p) {
+                Stored::Valid(_) => {}
+                Stored::Missing => pending.push((*p).clone()),
+                Stored::Invalid(why) => {
+                    self.progress.line(&format!(
+                        "point {}: stored files do not verify ({why}); redoing it",
+                        p.id()
+                    ));
+                    pending.push((*p).clone());
+                }
+            }
+        }
         let needs = if self.opts.prepare_only {
             // The preparation stage is sharded by material (each material's compression is
             // one sequential chain), not by point.
@@ -53,7 +144,9 @@ impl Runner<'_> {
             all.retain(|mi, _| shard.owns(*mi));
             all
         } else {
-            self.needs(&pending)
+            // Every unit of this shard's pebble chains, not only the pending points': a
+            // pebble that is missing or does not verify is redone before the report lists it.
+            self.needs(&mine)
         };
         let units_pending = self.pending_units(&needs);
         let whole = self.opts.shard.n == 1;
@@ -93,7 +186,14 @@ impl Runner<'_> {
                 ));
                 return Ok(Outcome::NothingToDo { points: mine.len() });
             }
-            if report::is_current(&self.store, self.grid.points.len()) {
+            let current = report::is_current(&self.store, self.grid.points.len());
+            if let Err(why) = &current {
+                if self.store.report_dir().exists() {
+                    self.progress
+                        .line(&format!("report: not current ({why}); rebuilding it"));
+                }
+            }
+            if current.is_ok() {
                 self.progress.line(&format!(
                     "sweep '{}' is complete ({} points): nothing to do. Report: {}",
                     self.cfg.name,

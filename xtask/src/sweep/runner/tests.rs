@@ -20,6 +20,8 @@ use super::{run_merge, run_sweep, Outcome, RunOptions};
 struct Fake {
     collisions: AtomicUsize,
     compressions: AtomicUsize,
+    /// Collisions at this v0 fail.
+    fail_v0: std::sync::Mutex<Option<f64>>,
 }
 
 fn info() -> PebbleInfo {
@@ -76,6 +78,12 @@ impl Stages for Fake {
         _: &Path,
     ) -> Result<CollisionOutput, StageError> {
         self.collisions.fetch_add(1, Ordering::SeqCst);
+        if *self.fail_v0.lock().unwrap() == Some(v0) {
+            return Err(StageError::Failed {
+                stage: "collide",
+                message: "injected failure".into(),
+            });
+        }
         let p = std::fs::read_to_string(pebble).unwrap();
         let x = (seed % 1000) as f64 / 1e4 + v0.log10() / 10.0 + p.len() as f64 / 1e3;
         Ok(CollisionOutput {
@@ -270,4 +278,69 @@ fn other_config_in_folder_is_refused() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("different configuration"), "{e}");
+}
+
+#[test]
+fn refused_run_leaves_nothing_and_unwritable_out_is_named() {
+    let mut src = ConfigSource::locate("paper").unwrap();
+    src.origin = "test".into();
+    let cfg = src.parse().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let fake = Fake::default();
+    // A new folder (and its new parent) and an existing empty one: both left as they were.
+    let new = dir.path().join("sweep-out").join("paper");
+    let e = run_sweep(&src, &cfg, &opts(&new, Shard::ALL), &fake).unwrap_err();
+    assert!(e.to_string().contains("--yes"), "{e}");
+    assert!(
+        !dir.path().join("sweep-out").exists(),
+        "a refused run left files"
+    );
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    run_sweep(&src, &cfg, &opts(&empty, Shard::ALL), &fake).unwrap_err();
+    assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0);
+    assert_eq!(fake.compressions.load(Ordering::SeqCst), 0);
+
+    // --out that cannot be a folder fails before any step, naming it.
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let (src, cfg) = setup();
+    let e = run_sweep(&src, &cfg, &opts(&file, Shard::ALL), &fake)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("cannot write to the results folder") && e.contains("a-file"),
+        "{e}"
+    );
+    assert_eq!(fake.collisions.load(Ordering::SeqCst), 0);
+}
+
+#[test]
+fn report_needs_every_point_a_failed_one_is_named() {
+    let (src, cfg) = setup();
+    let grid = Grid::new(&cfg);
+    let dir = tempfile::tempdir().unwrap();
+    let fake = Fake::default();
+    let bad = grid.points[0].clone();
+    *fake.fail_v0.lock().unwrap() = Some(bad.v0_cm_s);
+    let e = run_sweep(&src, &cfg, &opts(dir.path(), Shard::ALL), &fake)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("injected failure") && e.contains(&bad.id()),
+        "{e}"
+    );
+    assert!(!dir.path().join("report/index.md").exists());
+    assert!(!dir.path().join("results/points.csv").exists());
+    let store = Store {
+        root: dir.path().to_path_buf(),
+    };
+    let e = load_points(&store, &grid).unwrap_err().to_string();
+    assert!(e.contains("has no result"), "{e}");
+    *fake.fail_v0.lock().unwrap() = None;
+    let o = run_sweep(&src, &cfg, &opts(dir.path(), Shard::ALL), &fake).unwrap();
+    let Outcome::Report(summary) = o else {
+        panic!("{o:?}")
+    };
+    assert_eq!(summary.points, grid.points.len());
 }
