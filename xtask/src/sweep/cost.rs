@@ -83,17 +83,20 @@ pub fn estimate(
     pending: &[Point],
 ) -> CostEstimate {
     let phi0 = bcca_initial_phi(cfg.pebbles.cell_monomers);
+    // `+ 0.0`: an empty f64 sum is -0.0, which would print as "-0.00e0".
     let compression = compress_to
         .iter()
         .map(|&(_, phi)| compression_monomer_steps(cfg, phi0, phi))
-        .sum();
+        .sum::<f64>()
+        + 0.0;
     let collisions = pending
         .iter()
         .map(|p| {
             2.0 * Grid::estimated_pebble_monomers(cfg.pebbles.cell_monomers, p.pebble.kind)
                 * cfg.collision.max_steps as f64
         })
-        .sum();
+        .sum::<f64>()
+        + 0.0;
     CostEstimate {
         compression_monomer_steps: compression,
         collision_monomer_steps_max: collisions,
@@ -124,6 +127,17 @@ mod tests {
                 "{name}: {e:?}"
             );
         }
+    }
+
+    /// Nothing left to do costs +0 (an empty f64 sum is -0.0): no "-0" in the log line.
+    #[test]
+    fn nothing_pending_costs_positive_zero() {
+        let cfg = ConfigSource::locate("smoke").unwrap().parse().unwrap();
+        let e = estimate(&cfg, &[], &[]);
+        assert!(e.compression_monomer_steps.is_sign_positive(), "{e:?}");
+        assert!(e.collision_monomer_steps_max.is_sign_positive(), "{e:?}");
+        let line = e.describe(Some(1e7));
+        assert!(!line.contains("-0"), "{line}");
     }
 
     #[test]
