@@ -71,6 +71,21 @@ pub fn carve_with_progress(
             "carving needs a periodic (compressed) aggregate: this one has no box",
         ));
     };
+    // A checkpoint is not a pebble: its filling factor is not the one it was asked for.
+    if let Some(p) = crate::compress::unfinished_compression(agg) {
+        let json_f64 = |k: &str| {
+            p.get(k)
+                .and_then(serde_json::Value::as_f64)
+                .unwrap_or(f64::NAN)
+        };
+        return Err(AggregateError::invalid(format!(
+            "carving needs a finished compression: this one stopped by max_steps at phi = \
+             {:.4} of its target {:.4}; continue it first (compress it again with the options \
+             it started with)",
+            json_f64("final_filling_factor"),
+            json_f64("target_filling_factor")
+        )));
+    }
     let cell = if params.merge_eight {
         tile_two_by_two(agg)
     } else {

@@ -268,9 +268,70 @@ fn box_filling_factor(agg: &Aggregate, side_cm: f64) -> f64 {
 ///
 /// An open input (a BCCA) is first put in a cubic box of side
 /// `initial_box_over_diameter * 2 a_c`, centred on its centre of mass; a periodic input
-/// continues from its current box (a checkpoint of an earlier call).
+/// continues from its current box (a checkpoint of an earlier call, which only the options
+/// that started it may continue).
 pub fn compress(agg: &Aggregate, params: &CompressParams) -> Result<(Aggregate, PressureCurve)> {
     compress_with_progress(agg, params, &mut NoProgress)
+}
+
+/// The label of a box motion in the `method` field of a compression's provenance.
+fn box_motion_label(motion: BoxMotion) -> &'static str {
+    match motion {
+        BoxMotion::MovingImages => "moving images (physics.md 3.1 option A)",
+        BoxMotion::Affine => "affine rescaling (physics.md 3.1 option B)",
+    }
+}
+
+/// The parameters of `agg`'s last step when it is a compression stopped by `max_steps`
+/// (`reached_target` false): a checkpoint that only its own options may continue.
+pub(crate) fn unfinished_compression(
+    agg: &Aggregate,
+) -> Option<&BTreeMap<String, serde_json::Value>> {
+    agg.provenance
+        .last()
+        .filter(|p| p.command == "compress")
+        .map(|p| &p.parameters)
+        .filter(|p| p.get("reached_target") == Some(&json!(false)))
+}
+
+/// A checkpoint continues bit-identically only with the options that started it; another
+/// target, rate, damping, time step, face-speed cap or box motion would splice two different
+/// runs into one curve, so it is refused, naming the difference.
+fn check_continuation(agg: &Aggregate, params: &CompressParams) -> Result<()> {
+    let Some(recorded) = unfinished_compression(agg) else {
+        return Ok(());
+    };
+    let asked = [
+        (
+            "target_filling_factor",
+            "--phi",
+            json!(params.target_filling_factor),
+        ),
+        ("strain_rate", "--strain-rate", json!(params.strain_rate)),
+        ("k_n", "--k-n", json!(params.k_n)),
+        ("dt_over_tc", "--dt-over-tc", json!(params.dt_over_tc)),
+        (
+            "max_face_speed_cm_s",
+            "--max-face-speed-cm-s",
+            json!(params.max_face_speed_cm_s),
+        ),
+        (
+            "method",
+            "--box-motion",
+            json!(box_motion_label(params.box_motion)),
+        ),
+    ];
+    for (key, flag, value) in asked {
+        let old = recorded.get(key).unwrap_or(&serde_json::Value::Null);
+        if *old != value {
+            return Err(AggregateError::invalid(format!(
+                "the input is an unfinished compression (stopped by max_steps) started with \
+                 {key} = {old}, and this run asks {key} = {value} ({flag}): continue it with \
+                 the options it started with, or compress a finished aggregate"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// [`compress`] reporting progress.
@@ -281,6 +342,7 @@ pub fn compress_with_progress(
 ) -> Result<(Aggregate, PressureCurve)> {
     params.validate()?;
     agg.validate()?;
+    check_continuation(agg, params)?;
     if agg.monomers() < 2 {
         return Err(AggregateError::invalid(
             "compression needs at least 2 monomers",
@@ -428,13 +490,7 @@ pub fn compress_with_progress(
     p.insert("reached_target".into(), json!(reached));
     p.insert("final_filling_factor".into(), json!(final_phi));
     p.insert("segment_steps".into(), json!(SEGMENT_STEPS));
-    p.insert(
-        "method".into(),
-        json!(match params.box_motion {
-            BoxMotion::MovingImages => "moving images (physics.md 3.1 option A)",
-            BoxMotion::Affine => "affine rescaling (physics.md 3.1 option B)",
-        }),
-    );
+    p.insert("method".into(), json!(box_motion_label(params.box_motion)));
     record_relaxation(
         &mut p,
         "relax_",

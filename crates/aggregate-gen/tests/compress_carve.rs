@@ -216,3 +216,38 @@ fn both_box_motions_reach_the_target_and_continue_exactly() {
         assert_eq!(straight.box_side_cm, resumed.box_side_cm);
     }
 }
+
+/// A checkpoint continues only with the options that started it (the continuation would
+/// otherwise splice two runs), and is not carved before it is finished; both refusals name
+/// the difference.
+#[test]
+fn checkpoints_refuse_other_options_and_carving() {
+    let agg = bcca(64, 2, &Material::ice()).unwrap();
+    let mut first = fast(0.12);
+    first.max_steps = Some(SEGMENT_STEPS);
+    let (partial, curve) = compress(&agg, &first).unwrap();
+    assert!(!curve.reached_target);
+    let changes: [(&str, fn(&mut CompressParams)); 4] = [
+        ("strain_rate", |p| p.strain_rate = 2e-3),
+        ("target_filling_factor", |p| p.target_filling_factor = 0.15),
+        ("k_n", |p| p.k_n = 0.2),
+        ("dt_over_tc", |p| p.dt_over_tc = 0.05),
+    ];
+    for (key, change) in changes {
+        let mut p = fast(0.12);
+        change(&mut p);
+        let e = compress(&partial, &p).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains("unfinished"), "{key}: {e}");
+    }
+    let e = carve_with_progress(&partial, &CarveParams::default(), &mut NoProgress)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("finished compression") && e.contains("0.1200"),
+        "{e}"
+    );
+    // The same options continue it (the bit-identity is `continued_run_is_bit_identical`).
+    let (done, curve) = compress(&partial, &fast(0.12)).unwrap();
+    assert!(curve.reached_target);
+    carve_with_progress(&done, &CarveParams::default(), &mut NoProgress).unwrap();
+}
