@@ -227,7 +227,8 @@ fn checkpoints_refuse_other_options_and_carving() {
     first.max_steps = Some(SEGMENT_STEPS);
     let (partial, curve) = compress(&agg, &first).unwrap();
     assert!(!curve.reached_target);
-    let changes: [(&str, fn(&mut CompressParams)); 4] = [
+    type Change = fn(&mut CompressParams);
+    let changes: [(&str, Change); 4] = [
         ("strain_rate", |p| p.strain_rate = 2e-3),
         ("target_filling_factor", |p| p.target_filling_factor = 0.15),
         ("k_n", |p| p.k_n = 0.2),
