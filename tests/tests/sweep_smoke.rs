@@ -7,30 +7,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-use xtask::sweep::config::{ConfigSource, SweepConfig};
+use xtask::sweep::config::ConfigSource;
 use xtask::sweep::grid::{Grid, Shard};
 use xtask::sweep::records;
-use xtask::sweep::runner::{self, Outcome, RunOptions};
+use xtask::sweep::runner::{self, Outcome};
 use xtask::sweep::stages::{CollisionMeasure, CrateStages};
 use xtask::sweep::store::Store;
 
-fn smoke() -> (ConfigSource, SweepConfig) {
-    let src = ConfigSource::locate("smoke").expect("smoke preset");
-    let cfg = src.parse().expect("smoke preset parses");
-    (src, cfg)
-}
-
-fn opts(out: &Path) -> RunOptions {
-    RunOptions {
-        out: out.to_path_buf(),
-        shard: Shard::ALL,
-        force: false,
-        yes: false,
-        threads: Some(2),
-        quiet: true,
-        prepare_only: false,
-    }
-}
+mod common;
+use common::{opts, smoke};
 
 /// Every point's measurements (deterministic part of the results), by id.
 fn measures(out: &Path, grid: &Grid) -> Vec<(String, CollisionMeasure)> {

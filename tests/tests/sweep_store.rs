@@ -5,29 +5,13 @@
 
 use std::path::Path;
 
-use xtask::sweep::config::{ConfigSource, SweepConfig};
 use xtask::sweep::grid::{Grid, Shard};
 use xtask::sweep::lock::{Holder, Lock};
-use xtask::sweep::runner::{self, Outcome, RunOptions};
+use xtask::sweep::runner::{self, Outcome};
 use xtask::sweep::stages::CrateStages;
 
-fn smoke() -> (ConfigSource, SweepConfig) {
-    let src = ConfigSource::locate("smoke").expect("smoke preset");
-    let cfg = src.parse().expect("smoke preset parses");
-    (src, cfg)
-}
-
-fn opts(out: &Path) -> RunOptions {
-    RunOptions {
-        out: out.to_path_buf(),
-        shard: Shard::ALL,
-        force: false,
-        yes: false,
-        threads: Some(2),
-        quiet: true,
-        prepare_only: false,
-    }
-}
+mod common;
+use common::{opts, smoke};
 
 /// The deterministic results: every point's measurements and the fits.
 fn results(out: &Path) -> (String, String, String) {
