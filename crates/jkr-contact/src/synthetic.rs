@@ -1,6 +1,7 @@
 //! Seeded synthetic aggregates for tests, benchmarks and the `collision-sim test-pebble`
-//! command: a random particle-cluster walk ([`random_aggregate`]), a compact sequential
-//! pebble ([`compact_pebble`]) and a near-spherical FCC lattice pebble ([`lattice_pebble`]).
+//! command: a random particle-cluster walk ([`random_aggregate`]), a periodic lattice gas
+//! ([`lattice_gas`]), a compact sequential pebble ([`compact_pebble`]) and a near-spherical
+//! FCC lattice pebble ([`lattice_pebble`]).
 //! Their RNG sequences are fixed: the same arguments give bit-identical aggregates.
 
 use std::collections::HashMap;
@@ -83,6 +84,35 @@ pub fn random_aggregate(
         })
         .collect();
     Ok((pos, vel))
+}
+
+/// A jittered simple-cubic gas of `cells_per_side`^3 monomers (spacing 2.05 r0, each moved by
+/// up to 0.02 r0 per axis) with random velocities of up to `v_cm_s` per component, for a
+/// periodic box of the returned side `cells_per_side * 2.05 r0` (cm): many wraps and contacts
+/// through the faces. Returns positions (cm), velocities (cm/s) and the side.
+pub fn lattice_gas(
+    material: &Material,
+    cells_per_side: usize,
+    seed: u64,
+    v_cm_s: f64,
+) -> Result<(Vec<DVec3>, Vec<DVec3>, f64), EngineError> {
+    let c = material.constants()?;
+    let k = cells_per_side;
+    let a = 2.05 * c.r0_cm;
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let mut pos = Vec::with_capacity(k * k * k);
+    let mut vel = Vec::with_capacity(k * k * k);
+    let mut u = || rng.random_range(-1.0..1.0);
+    for i in 0..k {
+        for j in 0..k {
+            for l in 0..k {
+                let jit = DVec3::new(u(), u(), u()) * 0.02 * c.r0_cm;
+                pos.push((DVec3::new(i as f64, j as f64, l as f64) + 0.5) * a + jit);
+                vel.push(DVec3::new(u(), u(), u()) * v_cm_s);
+            }
+        }
+    }
+    Ok((pos, vel, k as f64 * a))
 }
 
 /// A compact random pebble built by sequential random contact: each new monomer touches a

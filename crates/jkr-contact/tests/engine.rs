@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 use jkr_contact::engine::{BoxMotion, EngineError, MAX_DT_OVER_TC};
-use jkr_contact::synthetic::random_aggregate;
+use jkr_contact::synthetic::{lattice_gas, random_aggregate};
 use jkr_contact::{Boundary, ContactRecord, Engine, EngineConfig, Material, State};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
@@ -649,34 +649,12 @@ fn box_side_jump_wraps_and_keeps_contacts() {
     assert!(err < 0.05, "{err}");
 }
 
-/// A jittered 14^3 lattice gas (2744 monomers, spacing 2.05 r0) in a periodic box, with random
-/// velocities: many wraps, contacts through the faces, parallel code paths.
-fn lattice_gas(m: &Material, seed: u64, v_cm_s: f64) -> (Vec<DVec3>, Vec<DVec3>, f64) {
-    let c = m.constants().unwrap();
-    let k = 14;
-    let a = 2.05 * c.r0_cm;
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-    let mut pos = Vec::new();
-    let mut vel = Vec::new();
-    let mut u = || rng.random_range(-1.0..1.0);
-    for i in 0..k {
-        for j in 0..k {
-            for l in 0..k {
-                let jit = DVec3::new(u(), u(), u()) * 0.02 * c.r0_cm;
-                pos.push((DVec3::new(i as f64, j as f64, l as f64) + 0.5) * a + jit);
-                vel.push(DVec3::new(u(), u(), u()) * v_cm_s);
-            }
-        }
-    }
-    (pos, vel, k as f64 * a)
-}
-
 /// Determinism in a shrinking periodic box (wraps, image contacts, boundary work): 1 and 2
 /// threads give bit-identical states and ledgers, with either box motion.
 fn periodic_threads_are_bit_identical(motion: BoxMotion) {
     let m = Material::silicate();
     let c = m.constants().unwrap();
-    let (pos, vel, l) = lattice_gas(&m, 4, 300.0);
+    let (pos, vel, l) = lattice_gas(&m, 14, 4, 300.0).unwrap();
     let run = |threads: usize| {
         with_threads(threads, || {
             let n = pos.len();
@@ -732,7 +710,7 @@ fn affine_periodic_one_and_two_threads_are_bit_identical() {
 fn periodic_restart_is_bit_identical() {
     let m = Material::ice();
     let c = m.constants().unwrap();
-    let (pos, vel, l) = lattice_gas(&m, 8, 500.0);
+    let (pos, vel, l) = lattice_gas(&m, 14, 8, 500.0).unwrap();
     let n = pos.len();
     let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
     let mut a = Engine::new(

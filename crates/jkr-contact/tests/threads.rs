@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 use jkr_contact::engine::BoxMotion;
-use jkr_contact::synthetic::random_aggregate;
+use jkr_contact::synthetic::{lattice_gas, random_aggregate};
 use jkr_contact::{Boundary, ContactRecord, EnergyLedger, Engine, EngineConfig, Material, State};
 use rand::{RngExt, SeedableRng};
 
@@ -134,34 +134,13 @@ fn open_damped_any_thread_count_is_bit_identical() {
     assert!(f.ledger.dissipated_damping_erg != 0.0);
 }
 
-/// A jittered 16^3 lattice gas (4096 monomers, spacing 2.05 r0) of silicate monomers with
-/// random velocities in a periodic box of side 16 * 2.05 r0.
-fn lattice_gas(seed: u64, v_cm_s: f64) -> (Vec<DVec3>, Vec<DVec3>, f64) {
-    let c = Material::silicate().constants().unwrap();
-    let k = 16;
-    let a = 2.05 * c.r0_cm;
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-    let mut pos = Vec::new();
-    let mut vel = Vec::new();
-    let mut u = || rng.random_range(-1.0..1.0);
-    for i in 0..k {
-        for j in 0..k {
-            for l in 0..k {
-                let jit = DVec3::new(u(), u(), u()) * 0.02 * c.r0_cm;
-                pos.push((DVec3::new(i as f64, j as f64, l as f64) + 0.5) * a + jit);
-                vel.push(DVec3::new(u(), u(), u()) * v_cm_s);
-            }
-        }
-    }
-    (pos, vel, k as f64 * a)
-}
-
-/// A damped (k_n = 0.1) compression of the lattice gas: the box shrinks at 2000 cm/s with
+/// A damped (k_n = 0.1) compression of a 16^3 silicate `lattice_gas` (4096 monomers): the box
+/// shrinks at 2000 cm/s with
 /// `motion`, through wraps, contacts across faces, boundary work and pair-list rebuilds.
 fn periodic_run(motion: BoxMotion) -> Final {
     let m = Material::silicate();
     let c = m.constants().unwrap();
-    let (pos, vel, l) = lattice_gas(4, 300.0);
+    let (pos, vel, l) = lattice_gas(&m, 16, 4, 300.0).unwrap();
     let n = pos.len();
     let cfg = EngineConfig::with_default_dt(&c, 0.1, Boundary::Periodic { side_cm: l });
     let mut e = Engine::new(
