@@ -135,8 +135,8 @@ fn open_damped_any_thread_count_is_bit_identical() {
 }
 
 /// A damped (k_n = 0.1) compression of a 16^3 silicate `lattice_gas` (4096 monomers): the box
-/// shrinks at 2000 cm/s with
-/// `motion`, through wraps, contacts across faces, boundary work and pair-list rebuilds.
+/// shrinks at 2000 cm/s with `motion`, through wraps, contacts across faces, boundary work and
+/// pair-list rebuilds.
 fn periodic_run(motion: BoxMotion) -> Final {
     let m = Material::silicate();
     let c = m.constants().unwrap();
