@@ -51,5 +51,5 @@ pub use sim::{
     relax, relax_with_progress, RelaxParams, RelaxReport, DEFAULT_KINETIC_TOLERANCE,
     PREPARATION_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
 };
-pub use vtk::{vtp_string, write_vtp};
+pub use vtk::{polydata_string, vtp_string, write_vtp, PointArray};
 pub use xyz::{read_xyz, LengthUnit};

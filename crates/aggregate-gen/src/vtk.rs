@@ -4,13 +4,122 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use glam::DVec3;
+
 use jkr_contact::io::write_atomically;
 
 use crate::error::Result;
 use crate::format::Aggregate;
 
-/// Renders the `.vtp` document. Contacts that cross the periodic boundary (non-zero shift)
-/// are left out, since a line between the two wrapped centres would span the box.
+/// One point-data array of a [`polydata_string`] document (one value or vector per point).
+#[derive(Debug, Clone, Copy)]
+pub enum PointArray<'a> {
+    /// `Float64` scalars, written with `{:e}` (shortest round-trip form).
+    F64(&'a str, &'a [f64]),
+    /// `Float64` 3-vectors.
+    Vec3(&'a str, &'a [DVec3]),
+    /// `Int64` scalars.
+    I64(&'a str, &'a [i64]),
+}
+
+impl PointArray<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Self::F64(_, v) => v.len(),
+            Self::Vec3(_, v) => v.len(),
+            Self::I64(_, v) => v.len(),
+        }
+    }
+}
+
+/// Renders a VTK XML PolyData document (ASCII): `points_cm` as points, one vertex cell per
+/// point (so the points render without a Glyph filter), `arrays` as point data with `scalars`
+/// the active one, and `lines` as two-point line cells. The one `.vtp` writer of the
+/// workspace (aggregates here, collision movie frames in collision-sim; `docs/formats.md`).
+///
+/// # Panics
+/// When an array's length differs from the point count or a line names a missing point (a
+/// programming error: callers build both from the same state).
+pub fn polydata_string(
+    points_cm: &[DVec3],
+    arrays: &[PointArray<'_>],
+    scalars: Option<&str>,
+    lines: &[(usize, usize)],
+) -> String {
+    let n = points_cm.len();
+    assert!(
+        arrays.iter().all(|a| a.len() == n),
+        "point array length != point count"
+    );
+    assert!(
+        lines.iter().all(|&(i, j)| i < n && j < n),
+        "line names a missing point"
+    );
+    let mut s = String::with_capacity(80 * n * (1 + arrays.len()) + 40 * lines.len() + 1024);
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    s.push_str(
+        "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
+    );
+    s.push_str("  <PolyData>\n");
+    let _ = writeln!(
+        s,
+        "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
+        lines.len()
+    );
+    match scalars {
+        Some(name) => {
+            let _ = writeln!(s, "      <PointData Scalars=\"{name}\">");
+        }
+        None => s.push_str("      <PointData>\n"),
+    }
+    for a in arrays {
+        match a {
+            PointArray::F64(name, v) => {
+                let _ = writeln!(
+                    s,
+                    "        <DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">"
+                );
+                for x in *v {
+                    let _ = writeln!(s, "          {x:e}");
+                }
+            }
+            PointArray::Vec3(name, v) => {
+                let _ = writeln!(s, "        <DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" format=\"ascii\">");
+                for x in *v {
+                    let _ = writeln!(s, "          {:e} {:e} {:e}", x.x, x.y, x.z);
+                }
+            }
+            PointArray::I64(name, v) => {
+                let _ = writeln!(
+                    s,
+                    "        <DataArray type=\"Int64\" Name=\"{name}\" format=\"ascii\">"
+                );
+                for x in *v {
+                    let _ = writeln!(s, "          {x}");
+                }
+            }
+        }
+        s.push_str("        </DataArray>\n");
+    }
+    s.push_str("      </PointData>\n");
+    s.push_str("      <Points>\n");
+    s.push_str("        <DataArray type=\"Float64\" Name=\"position_cm\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    for x in points_cm {
+        let _ = writeln!(s, "          {:e} {:e} {:e}", x.x, x.y, x.z);
+    }
+    s.push_str("        </DataArray>\n");
+    s.push_str("      </Points>\n");
+    write_cells(&mut s, "Verts", (0..n).map(|k| vec![k]));
+    write_cells(&mut s, "Lines", lines.iter().map(|&(i, j)| vec![i, j]));
+    s.push_str("    </Piece>\n");
+    s.push_str("  </PolyData>\n");
+    s.push_str("</VTKFile>\n");
+    s
+}
+
+/// Renders the `.vtp` document of an aggregate: point data `radius_cm`, `id`,
+/// `velocity_cm_s`. Contacts that cross the periodic boundary (non-zero shift) are left out,
+/// since a line between the two wrapped centres would span the box.
 pub fn vtp_string(agg: &Aggregate, with_contacts: bool) -> String {
     let n = agg.monomers();
     let lines: Vec<(usize, usize)> = if with_contacts {
@@ -23,48 +132,18 @@ pub fn vtp_string(agg: &Aggregate, with_contacts: bool) -> String {
     } else {
         Vec::new()
     };
-    let mut s = String::with_capacity(80 * n + 40 * lines.len() + 1024);
-    s.push_str("<?xml version=\"1.0\"?>\n");
-    s.push_str(
-        "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n",
-    );
-    s.push_str("  <PolyData>\n");
-    let _ = writeln!(
-        s,
-        "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"{}\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">",
-        lines.len()
-    );
-    s.push_str("      <PointData Scalars=\"radius_cm\">\n");
-    s.push_str("        <DataArray type=\"Float64\" Name=\"radius_cm\" format=\"ascii\">\n");
-    for _ in 0..n {
-        let _ = writeln!(s, "          {:e}", agg.material.r0_cm);
-    }
-    s.push_str("        </DataArray>\n");
-    s.push_str("        <DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n");
-    for k in 0..n {
-        let _ = writeln!(s, "          {k}");
-    }
-    s.push_str("        </DataArray>\n");
-    s.push_str("        <DataArray type=\"Float64\" Name=\"velocity_cm_s\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for v in &agg.state.velocities_cm_s {
-        let _ = writeln!(s, "          {:e} {:e} {:e}", v.x, v.y, v.z);
-    }
-    s.push_str("        </DataArray>\n");
-    s.push_str("      </PointData>\n");
-    s.push_str("      <Points>\n");
-    s.push_str("        <DataArray type=\"Float64\" Name=\"position_cm\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for x in &agg.state.positions_cm {
-        let _ = writeln!(s, "          {:e} {:e} {:e}", x.x, x.y, x.z);
-    }
-    s.push_str("        </DataArray>\n");
-    s.push_str("      </Points>\n");
-    // One vertex cell per monomer, so that the points render without a Glyph filter.
-    write_cells(&mut s, "Verts", (0..n).map(|k| vec![k]));
-    write_cells(&mut s, "Lines", lines.iter().map(|&(i, j)| vec![i, j]));
-    s.push_str("    </Piece>\n");
-    s.push_str("  </PolyData>\n");
-    s.push_str("</VTKFile>\n");
-    s
+    let radius = vec![agg.material.r0_cm; n];
+    let ids: Vec<i64> = (0..n as i64).collect();
+    polydata_string(
+        &agg.state.positions_cm,
+        &[
+            PointArray::F64("radius_cm", &radius),
+            PointArray::I64("id", &ids),
+            PointArray::Vec3("velocity_cm_s", &agg.state.velocities_cm_s),
+        ],
+        Some("radius_cm"),
+        &lines,
+    )
 }
 
 fn write_cells(s: &mut String, tag: &str, cells: impl Iterator<Item = Vec<usize>>) {
