@@ -8,7 +8,8 @@
 //! * [`measure`]: contact points, a = sqrt(2) a_g, r_p = sqrt(5/3) a_g, N_con and the Monte
 //!   Carlo error 0.29/sqrt(N_con);
 //! * [`outcome`]: stick / bounce / fragment from the contact graph's components;
-//! * [`output`] and [`plot`]: summary.json, connections.csv, VTK snapshots and the Fig. 3 SVG.
+//! * [`output`] and [`plot`]: summary.json, connections.csv, VTK snapshots and the Fig. 3 SVG;
+//! * [`movie`] and [`strip`]: the ParaView movie (`--vtk-every-tc`) and the PNG preview strip.
 //!
 //! CGS units throughout, the unit in every name.
 //!
@@ -24,17 +25,22 @@ mod dynamics;
 mod engine;
 mod error;
 pub mod measure;
+pub mod movie;
 pub mod outcome;
 pub mod output;
 pub mod plot;
+mod recorder;
 mod run;
 pub mod scene;
 pub mod stopping;
+pub mod strip;
 
 pub use error::{CollisionError, Result};
 pub use measure::{ContactPoint, Measurements};
+pub use movie::MovieOptions;
 pub use outcome::Outcome;
 pub use output::{finished_run, write_outputs, OutputOptions};
+pub use recorder::Recording;
 pub use run::{
     code_version, CollisionOutput, CollisionParams, CollisionResult, CollisionRun,
     ConnectionSample, Progress, RunInputs, Snapshots,

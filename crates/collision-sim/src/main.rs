@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 use aggregate_gen::Aggregate;
 use clap::{Parser, Subcommand};
 use collision_sim::{
-    finished_run, write_outputs, CollisionError, CollisionParams, CollisionRun, OutputOptions,
-    Progress, StopRule,
+    finished_run, write_outputs, CollisionError, CollisionParams, CollisionRun, MovieOptions,
+    OutputOptions, Progress, StopRule,
 };
 
 #[derive(Parser, Debug)]
@@ -135,7 +135,14 @@ struct RunArgs {
     /// Write VTK snapshots (first, maximum compression, last).
     #[arg(long)]
     vtk: bool,
-    /// Skip the Fig. 3 SVG.
+    /// Write a ParaView movie: one frame every T t_c (rounded to whole steps; T >= --dt-over-tc)
+    /// plus the final state, as movie/frame_NNNNNN.vtp and the index movie/collision.pvd, i.e.
+    /// ceil(steps / F) + 1 frames for F = round(T / dt_over_tc) steps. ASCII VTK: about 230
+    /// bytes per monomer per frame (0.3 MB for 1280 monomers). At most 20000 frames for a run
+    /// to --max-steps.
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
+    vtk_every_tc: Option<f64>,
+    /// Skip the Fig. 3 SVG and the PNG preview strip (strip.png).
     #[arg(long)]
     no_figure: bool,
     /// Overwrite a folder that already holds a finished run.
@@ -190,6 +197,9 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
     };
     // Bad parameters fail before any file is read.
     params.validate()?;
+    if let Some(t) = args.vtk_every_tc {
+        collision_sim::movie::check_every_tc(t, args.dt_over_tc, args.max_steps)?;
+    }
     if let Some(path) = &args.write_scene {
         return write_scene(args, params, path);
     }
@@ -210,7 +220,13 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
             return Ok(());
         }
     }
-    let run = collision_run(args, params)?;
+    let mut run = collision_run(args, params)?;
+    if let Some(every_tc) = args.vtk_every_tc {
+        run = run.with_movie(MovieOptions {
+            every_tc,
+            run_dir: out_dir.clone(),
+        })?;
+    }
     let n = run.scene().state.positions_cm.len();
     log(&format!(
         "collision-sim: {} monomers, v0 = {} cm/s, dt = {:.3e} s, seed {}, {} rayon threads -> {}",

@@ -1,5 +1,6 @@
-//! Per-run output folder: summary.json, connections.csv, contact_points.csv, fig3.svg and
-//! optional VTK snapshots (`snapshot_*.vtp` + `snapshots.pvd`).
+//! Per-run output folder: summary.json, connections.csv, contact_points.csv, fig3.svg,
+//! strip.png and optional VTK snapshots (`snapshot_*.vtp` + `snapshots.pvd`); the movie's
+//! frames (`movie/`) are written during the run (`movie.rs`).
 //!
 //! Everything is written into a hidden staging folder next to the target first. A new folder is
 //! then renamed into place as a whole; in an existing folder (which may hold other files, e.g.
@@ -18,6 +19,8 @@ use crate::run::CollisionOutput;
 
 /// Name of the file that marks a finished run.
 pub const SUMMARY_FILE: &str = "summary.json";
+/// The PNG preview strip (`strip.rs`), written with the Fig. 3 SVG.
+pub const STRIP_FILE: &str = "strip.png";
 
 /// What to write and whether to overwrite a finished run.
 #[derive(Debug, Clone)]
@@ -26,7 +29,7 @@ pub struct OutputOptions {
     pub force: bool,
     /// Write the VTK snapshots (needs `CollisionParams::snapshots`).
     pub vtk: bool,
-    /// Write the Fig. 3 SVG.
+    /// Write the Fig. 3 SVG and the PNG preview strip.
     pub figure: bool,
 }
 
@@ -97,6 +100,13 @@ pub fn write_outputs(out: &CollisionOutput, dir: &Path, opts: &OutputOptions) ->
             reason,
         })?;
         write("fig3.svg", svg.as_bytes())?;
+        let png = crate::strip::strip_png(&out.recording.strip, &title).map_err(|reason| {
+            CollisionError::Plot {
+                path: dir.join(STRIP_FILE),
+                reason,
+            }
+        })?;
+        write(STRIP_FILE, &png)?;
     }
     // VTK snapshots
     if opts.vtk {
@@ -152,6 +162,10 @@ pub fn write_outputs(out: &CollisionOutput, dir: &Path, opts: &OutputOptions) ->
         Err(e) => Err(CollisionError::io(dir.join(name), e)),
     };
     remove_if_there(SUMMARY_FILE)?;
+    if out.recording.movie_frames.is_empty() {
+        // An earlier run's movie would not belong to this summary.
+        crate::movie::remove_movie_files(&dir.join(crate::movie::MOVIE_DIR))?;
+    }
     let staged: Vec<String> = std::fs::read_dir(st)
         .map_err(|e| CollisionError::io(st, e))?
         .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
@@ -171,11 +185,12 @@ pub fn write_outputs(out: &CollisionOutput, dir: &Path, opts: &OutputOptions) ->
 }
 
 /// Every file this crate may write into a run folder.
-const OUR_FILES: [&str; 8] = [
+const OUR_FILES: [&str; 9] = [
     SUMMARY_FILE,
     "connections.csv",
     "contact_points.csv",
     "fig3.svg",
+    STRIP_FILE,
     "snapshot_first.vtp",
     "snapshot_max_compression.vtp",
     "snapshot_last.vtp",

@@ -14,7 +14,9 @@ use crate::measure::{
     contact_points, cross_contact_count, pebble_radius_cm, ContactPoint, Label, Measurements,
     PEBBLE_A, PEBBLE_B,
 };
+use crate::movie::{check_every_tc, MovieOptions};
 use crate::outcome::{classify, OutcomeReport};
+use crate::recorder::{Recorder, Recording};
 use crate::scene::{check_pebble, random_rotation, Scene};
 use crate::stopping::{contact_set_hash, Sample, StopReason, StopRule, Stopper};
 
@@ -234,6 +236,8 @@ pub struct CollisionOutput {
     pub labels: Vec<Label>,
     /// Snapshots (when asked for).
     pub snapshots: Snapshots,
+    /// Movie frames and the preview strip's frames.
+    pub recording: Recording,
 }
 
 /// A prepared collision: validated pebbles, the built scene and the parameters.
@@ -244,6 +248,7 @@ pub struct CollisionRun {
     constants: MaterialConstants,
     r_p_cm: f64,
     pebble_files: Vec<String>,
+    movie: Option<MovieOptions>,
 }
 
 /// The code version recorded in every summary.
@@ -278,6 +283,7 @@ impl CollisionRun {
             constants,
             r_p_cm,
             pebble_files: Vec::new(),
+            movie: None,
         })
     }
 
@@ -285,6 +291,17 @@ impl CollisionRun {
     pub fn with_pebble_files(mut self, files: Vec<String>) -> Self {
         self.pebble_files = files;
         self
+    }
+
+    /// Writes a movie during the run (`movie.rs`); checks the frame interval.
+    pub fn with_movie(mut self, movie: MovieOptions) -> Result<Self> {
+        check_every_tc(
+            movie.every_tc,
+            self.params.dt_over_tc,
+            self.params.stop.max_steps,
+        )?;
+        self.movie = Some(movie);
+        Ok(self)
     }
 
     /// The prepared scene.
@@ -338,6 +355,7 @@ impl CollisionRun {
         let mut momentum_max = 0.0f64;
         let mut min_dist = f64::INFINITY;
         let mut min_step = 0u64;
+        let mut rec = Recorder::new(self.movie.as_ref(), self.params.dt_over_tc, dt)?;
         let stop_reason = loop {
             // --- sample ---
             dyn_.contact_pairs(&mut pairs);
@@ -394,6 +412,7 @@ impl CollisionRun {
                 momentum_error: mom_err,
             };
             series.push(sample);
+            rec.sample(step, pos, vel, &pairs, &labels)?;
             progress(&Progress {
                 sample,
                 max_steps: rule.max_steps,
@@ -411,7 +430,7 @@ impl CollisionRun {
             }
             // --- advance ---
             let k = every.min(rule.max_steps - step);
-            dyn_.advance(k)?;
+            rec.advance(&mut dyn_, step, k, &labels)?;
             step += k;
         };
         let wall_s = t0.elapsed().as_secs_f64();
@@ -426,6 +445,7 @@ impl CollisionRun {
         if self.params.snapshots {
             snaps.last = Some((step, pos.clone()));
         }
+        let recording = rec.finish(step, &pos, dyn_.velocities_cm_s(), &pairs, &labels)?;
         let energy_error = dyn_.energy_error();
         let rotation: DQuat = self.scene.rotation;
         let result = CollisionResult {
@@ -471,6 +491,7 @@ impl CollisionRun {
             final_positions_cm: pos,
             labels,
             snapshots: snaps,
+            recording,
         })
     }
 }
