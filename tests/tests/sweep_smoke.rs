@@ -101,6 +101,12 @@ fn smoke_sweep_end_to_end_resume_and_shards() {
     ] {
         assert!(a.join(f).is_file(), "{f} missing");
     }
+    // One collision preview strip (collision-sim's strip.png) per material, linked in index.md.
+    for m in &cfg.materials {
+        let png = std::fs::read(a.join(format!("report/strip_{}.png", m.material.name)))
+            .expect("collision preview strip");
+        assert!(png.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
+    }
     let index = std::fs::read_to_string(a.join("report/index.md")).expect("index.md");
     for needle in [
         "Fitted constants",
@@ -108,6 +114,7 @@ fn smoke_sweep_end_to_end_resume_and_shards() {
         "Every point",
         "Comet 67P",
         "monomer-steps",
+        "Collision preview",
     ] {
         assert!(index.contains(needle), "index.md lacks {needle:?}");
     }

@@ -3,11 +3,12 @@
 //! run produce the same report from the same points).
 //!
 //! One job per module: `fits` (the fit data and the fits), `figures` (the paper's figures),
-//! `tables` (CSV files and the Markdown of `index.md`); this one reads the records and
-//! publishes the results in order.
+//! `tables` (CSV files and the Markdown of `index.md`), `strip` (the collision previews); this
+//! one reads the records and publishes the results in order.
 
 mod figures;
 mod fits;
+mod strip;
 mod tables;
 
 use std::path::PathBuf;
@@ -143,6 +144,12 @@ pub fn build(
         Err(e) => notes.push(format!("comet 67P: {e}")),
     }
     figures::png_copies(&report, &mut figs, &mut notes);
+    let names: Vec<String> = cfg
+        .materials
+        .iter()
+        .map(|m| m.material.name.clone())
+        .collect();
+    strip::copy_previews(store, &names, &points, &report, &mut figs, &mut notes);
 
     let model_at = tables::model_at(cfg, &points, stages, c, c_con);
     let wall_s: f64 = runs.iter().map(|r| r.wall_s).sum();
