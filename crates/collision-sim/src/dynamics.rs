@@ -19,4 +19,9 @@ pub(crate) trait Dynamics {
     fn energy_error(&self) -> f64;
     /// The energy ledger as key/value pairs (erg) for the summary.
     fn energy_ledger(&self) -> serde_json::Value;
+    /// The ledgers at the start and now, for the energy budget (`budget.rs`); `None` for
+    /// dynamics without one.
+    fn ledgers(&self) -> Option<(jkr_contact::EnergyLedger, jkr_contact::EnergyLedger)> {
+        None
+    }
 }

@@ -53,4 +53,7 @@ impl Dynamics for EngineDynamics {
             "final": self.engine.ledger(),
         })
     }
+    fn ledgers(&self) -> Option<(EnergyLedger, EnergyLedger)> {
+        Some((self.ledger0, self.engine.ledger()))
+    }
 }

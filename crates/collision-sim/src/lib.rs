@@ -9,6 +9,7 @@
 //!   Carlo error 0.29/sqrt(N_con);
 //! * [`outcome`]: stick / bounce / fragment from the contact graph's components;
 //! * [`output`] and [`plot`]: summary.json, connections.csv, VTK snapshots and the Fig. 3 SVG.
+//! * [`budget`]: where the impact energy went, from the energy ledger (summary.json).
 //!
 //! CGS units throughout, the unit in every name.
 //!
@@ -20,6 +21,7 @@
 //! collision_sim::write_outputs(&out, "runs/ice-200".as_ref(), &Default::default()).unwrap();
 //! ```
 
+pub mod budget;
 mod dynamics;
 mod engine;
 mod error;
@@ -31,6 +33,7 @@ mod run;
 pub mod scene;
 pub mod stopping;
 
+pub use budget::EnergyBudget;
 pub use error::{CollisionError, Result};
 pub use measure::{ContactPoint, Measurements};
 pub use outcome::Outcome;

@@ -201,6 +201,9 @@ pub struct CollisionResult {
     pub energy_error: f64,
     /// The final energy ledger (erg).
     pub energy_ledger: serde_json::Value,
+    /// Where the impact energy went (`budget.rs`; absent in summaries written before it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_budget: Option<crate::budget::EnergyBudget>,
     /// Connections at the start and the end (paper Fig. 5).
     pub n_connections_initial: usize,
     /// Connections at the end.
@@ -444,6 +447,9 @@ impl CollisionRun {
             momentum_error: momentum_max,
             energy_error,
             energy_ledger: dyn_.energy_ledger(),
+            energy_budget: dyn_.ledgers().map(|(l0, l1)| {
+                crate::budget::EnergyBudget::new(&l0, &l1, m0, n_a, v0, dyn_.velocities_cm_s())
+            }),
             n_connections_initial: n_conn0,
             n_connections_final: pairs.len(),
             n_cross_contacts_final: cross_contact_count(&labels, &pairs),
