@@ -90,6 +90,8 @@ fn smoke_sweep_end_to_end_resume_and_shards() {
         "report/fig4_v0_a_over_rp.svg",
         "report/fig5_connections.svg",
         "report/fig6_n_con.svg",
+        "report/fig_energy_budget.svg",
+        "results/energy_budget.csv",
         "results/points.csv",
         "results/points.json",
         "results/fit-data.csv",
@@ -118,6 +120,15 @@ fn smoke_sweep_end_to_end_resume_and_shards() {
             "{} has no result",
             p.id()
         );
+    }
+    // Every point's energy budget closes: its closure error (last column: sum of the parts
+    // minus the impact and initial internal energy, over the impact energy, i.e. the ledger's
+    // change of its conserved total) is below 1e-2; collision-sim's own test measures 1.5e-4.
+    let budget = std::fs::read_to_string(a.join("results/energy_budget.csv")).expect("budget");
+    assert_eq!(budget.lines().count(), grid.points.len() + 1, "{budget}");
+    for row in budget.lines().skip(1) {
+        let closure: f64 = row.rsplit(',').next().unwrap().parse().expect(row);
+        assert!(closure.abs() < 1e-2, "energy budget does not close: {row}");
     }
     let first = measures(&a, &grid);
     eprintln!("smoke run: {:.1} s", t0.elapsed().as_secs_f64());

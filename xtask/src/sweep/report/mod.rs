@@ -3,9 +3,11 @@
 //! run produce the same report from the same points).
 //!
 //! One job per module: `fits` (the fit data and the fits), `figures` (the paper's figures),
+//! `budget` (the energy-budget figure and table),
 //! `tables` (CSV files and the Markdown of `index.md`); this one reads the records and
 //! publishes the results in order.
 
+mod budget;
 mod figures;
 mod fits;
 mod tables;
@@ -124,6 +126,9 @@ pub fn build(
     let mut notes = Vec::new();
     let mut figs = figures::draw_figures(
         store, cfg, &points, &fits, c, c_con, stages, &report, &mut notes,
+    );
+    budget::draw(
+        store, cfg, &points, &report, &results, &mut figs, &mut notes,
     );
     for n in &notes {
         progress.line(&format!("report: {n}"));
