@@ -9,7 +9,8 @@
 //!   Carlo error 0.29/sqrt(N_con);
 //! * [`outcome`]: stick / bounce / fragment from the contact graph's components;
 //! * [`output`] and [`plot`]: summary.json, connections.csv, VTK snapshots and the Fig. 3 SVG;
-//! * [`movie`] and [`strip`]: the ParaView movie (`--vtk-every-tc`) and the PNG preview strip.
+//! * [`movie`] and [`strip`]: the ParaView movie (`--vtk-every-tc`) and the PNG preview strip;
+//! * [`budget`]: where the impact energy went, from the energy ledger (summary.json).
 //!
 //! CGS units throughout, the unit in every name.
 //!
@@ -21,6 +22,7 @@
 //! collision_sim::write_outputs(&out, "runs/ice-200".as_ref(), &Default::default()).unwrap();
 //! ```
 
+pub mod budget;
 mod dynamics;
 mod engine;
 mod error;
@@ -35,6 +37,7 @@ pub mod scene;
 pub mod stopping;
 pub mod strip;
 
+pub use budget::EnergyBudget;
 pub use error::{CollisionError, Result};
 pub use measure::{ContactPoint, Measurements};
 pub use movie::MovieOptions;
