@@ -309,8 +309,11 @@ impl Runner<'_> {
         } else {
             None
         };
-        let text = est.describe(msps);
-        self.progress.line(&text);
+        let bound = est.describe(msps);
+        let expected = est.describe_expected(msps, rayon::current_num_threads());
+        self.progress.line(&bound);
+        self.progress.line(&expected);
+        let text = format!("{bound}\n{expected}");
         if big && !self.opts.yes {
             return Err(SweepError::NeedsYes(text));
         }
