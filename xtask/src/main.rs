@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use xtask::bench::BenchArgs;
 use xtask::sweep::config::ConfigSource;
+use xtask::sweep::cost;
 use xtask::sweep::grid::Shard;
 use xtask::sweep::runner::{self, Outcome, RunOptions};
 use xtask::sweep::slurm::{self, SlurmOptions};
@@ -68,9 +69,14 @@ struct SweepArgs {
     /// Worker threads [default: one per core]. Results do not depend on it.
     #[arg(long, value_name = "T")]
     threads: Option<usize>,
-    /// Print the config's TOML (e.g. a preset, to copy and edit) and exit.
+    /// Print the config's TOML (e.g. a preset, to copy and edit) and exit; the expected cost
+    /// goes to stderr.
     #[arg(long)]
     print_config: bool,
+    /// Print the expected cost of the whole grid (per point, the largest point, the total) and
+    /// exit without running anything.
+    #[arg(long, conflicts_with_all = ["merge", "emit_slurm", "print_config"])]
+    plan: bool,
     /// No progress output on stderr (sweep.log is still written).
     #[arg(long)]
     quiet: bool,
@@ -102,16 +108,33 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
         );
     }
     let src = ConfigSource::locate(&a.preset).map_err(|e| e.to_string())?;
+    let cfg = src.parse().map_err(|e| e.to_string());
     if a.print_config {
         print!("{}", src.text);
+        if let Ok(cfg) = &cfg {
+            let threads = a.threads.unwrap_or_else(default_threads);
+            eprintln!("{}", cost::plan(cfg).describe_expected(None, threads));
+        }
         return Ok(());
     }
-    let cfg = src.parse().map_err(|e| e.to_string())?;
+    let cfg = cfg?;
+    if a.plan {
+        let threads = a.threads.unwrap_or_else(default_threads);
+        print!("{}", cost::point_table(&cfg));
+        let plan = cost::plan(&cfg);
+        println!("{}", plan.describe(None));
+        println!("{}", plan.describe_expected(None, threads));
+        return Ok(());
+    }
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("sweep-out").join(&cfg.name));
     if let Some(dir) = a.emit_slurm {
         let out = std::path::absolute(&out).unwrap_or(out);
+        let (cpus_per_task, cpus_from) = match a.threads {
+            Some(t) => (t, "--threads".to_string()),
+            None => slurm::default_cpus_per_task(),
+        };
         let files = slurm::emit(
             &dir,
             &cfg,
@@ -119,13 +142,16 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
             &SlurmOptions {
                 out,
                 shards: a.shards,
-                cpus_per_task: a.threads.unwrap_or(4),
+                cpus_per_task,
+                cpus_from: cpus_from.clone(),
             },
         )
         .map_err(|e| e.to_string())?;
         for f in &files.files {
             println!("wrote {}", f.display());
         }
+        println!("--cpus-per-task={cpus_per_task} (from {cpus_from}; change it in the scripts' #SBATCH line)");
+        print!("{}", files.cost_summary);
         println!(
             "submit with: bash {}/submit.sh ({} collision shards)",
             dir.display(),
@@ -143,6 +169,11 @@ fn sweep(a: SweepArgs) -> Result<(), String> {
         prepare_only: a.prepare_only,
     };
     report(runner::run_sweep(&src, &cfg, &opts, &stages).map_err(|e| e.to_string())?)
+}
+
+/// One worker per core, as rayon's default pool.
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 fn report(o: Outcome) -> Result<(), String> {
