@@ -3,6 +3,9 @@
 //! * [`sweep`]: `cargo xtask sweep`, the paper's whole pipeline over a grid (see `docs/sweep.md`).
 //! * [`bench`]: `cargo xtask bench`, the engine and model benchmarks into `docs/performance.md`,
 //!   and the comparisons with LAMMPS (`bench vs-lammps`, `bench scaling`).
+//! * [`slurm_check`]: `cargo xtask slurm-check`, the sweep's Slurm scripts on a real
+//!   single-node Slurm.
 
 pub mod bench;
+pub mod slurm_check;
 pub mod sweep;

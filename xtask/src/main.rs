@@ -34,6 +34,10 @@ enum Cmd {
     /// Run the engine and model benchmarks (release builds) and write the table into
     /// docs/performance.md; or compare with LAMMPS (`bench vs-lammps`, `bench scaling`).
     Bench(BenchArgs),
+    /// Bring up a single-node Slurm (munged, slurmctld, slurmd from Debian's slurm-wlm) on
+    /// localhost, run the smoke sweep through the emitted scripts, cancel and resubmit a task,
+    /// and check the results equal a local run's; tears the daemons down. Needs root.
+    SlurmCheck(xtask::slurm_check::SlurmCheckArgs),
 }
 
 #[derive(Args)]
@@ -87,6 +91,7 @@ fn main() -> ExitCode {
     let r = match cli.cmd {
         Cmd::Sweep(a) => sweep(a),
         Cmd::Bench(a) => xtask::bench::run(a),
+        Cmd::SlurmCheck(a) => xtask::slurm_check::run(a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
