@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use super::{log, CheckError};
+use super::log::{log, CheckError};
 
 /// The running daemons and the environment that points Slurm's commands at them.
 pub(crate) struct Cluster {

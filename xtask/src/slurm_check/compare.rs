@@ -8,7 +8,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use super::CheckError;
+use super::log::CheckError;
 
 /// Whether a JSON key or CSV column measures the machine.
 fn is_timing(name: &str) -> bool {

@@ -11,16 +11,18 @@
 
 mod cluster;
 mod compare;
+mod log;
 mod queue;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use clap::Args;
 
 use cluster::{output, Cluster};
+pub use log::CheckError;
+use log::{log, started};
 use queue::{final_state, wait_until, Task};
 
 /// `cargo xtask slurm-check` options.
@@ -37,30 +39,9 @@ pub struct SlurmCheckArgs {
     pub no_install: bool,
 }
 
-/// Why the check failed (one sentence each).
-#[derive(Debug, thiserror::Error)]
-pub enum CheckError {
-    /// A step of the check failed.
-    #[error("slurm-check: {0}")]
-    Step(String),
-}
-
 /// Steps per collision of the check's sweep: long enough (about 10 s on one core) for a task
 /// to be caught running and cancelled.
 const CHECK_MAX_STEPS: u64 = 100_000;
-
-fn started() -> Instant {
-    static T: OnceLock<Instant> = OnceLock::new();
-    *T.get_or_init(Instant::now)
-}
-
-/// A log line with the seconds since the check started.
-pub(crate) fn log(msg: &str) {
-    println!(
-        "[slurm-check {:>6.1}s] {msg}",
-        started().elapsed().as_secs_f64()
-    );
-}
 
 /// The smoke preset with a longer step cap and a settle window beyond it, so every collision
 /// runs to the cap (same physics settings otherwise).

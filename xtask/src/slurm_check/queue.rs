@@ -5,7 +5,7 @@
 use std::time::{Duration, Instant};
 
 use super::cluster::{output, Cluster};
-use super::{log, CheckError};
+use super::log::{log, CheckError};
 
 /// One task as `squeue -r` lists it.
 #[derive(Debug, Clone, PartialEq)]
