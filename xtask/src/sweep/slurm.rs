@@ -239,6 +239,11 @@ pub fn emit(
         h.push_str(&format!(
             "#SBATCH --job-name=pebble-{name}\n#SBATCH --cpus-per-task={cpus}\n"
         ));
+        if name == "collide" {
+            // docs/sweep.md, cluster recipe: one point in flight per thread, each at most
+            // ~215 MB (a 2 x 68 945-monomer eight-cell collision, measured max RSS).
+            h.push_str("#SBATCH --mem-per-cpu=512M\n");
+        }
         match expected_h {
             Some(e) => h.push_str(&format!(
                 "#SBATCH --time={}\n#SBATCH --signal=B:USR1@{WARN_BEFORE_LIMIT_S}\n\
@@ -364,6 +369,7 @@ mod tests {
         assert!(collide.contains("#SBATCH --cpus-per-task=4"));
         assert!(collide.contains("THREADS=\"${SLURM_CPUS_PER_TASK:-4}\""));
         assert!(collide.contains("#SBATCH --signal=B:USR1@300"));
+        assert!(collide.contains("#SBATCH --mem-per-cpu=512M"));
         assert!(collide.contains("scontrol requeue"));
         let prep = std::fs::read_to_string(dir.path().join("prepare.sbatch")).unwrap();
         assert!(prep.contains("--prepare-only") && prep.contains("--array=1-2"));
