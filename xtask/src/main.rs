@@ -55,7 +55,9 @@ struct SweepArgs {
     /// Build the report from a results folder that shards have filled (needs --out).
     #[arg(long, conflicts_with_all = ["shard", "emit_slurm", "prepare_only"])]
     merge: bool,
-    /// Write Slurm job scripts (prepare / collide array / merge) into DIR instead of running.
+    /// Write Slurm job scripts (prepare / collide array / merge) and cost.txt into DIR instead
+    /// of running. --threads sets --cpus-per-task [default: the smallest node `sinfo` lists,
+    /// else this machine's cores]. DIR must not lie inside --out.
     #[arg(long, value_name = "DIR")]
     emit_slurm: Option<PathBuf>,
     /// With --emit-slurm: number of collision shards (array tasks) [default: one per point].
