@@ -1,6 +1,10 @@
 //! Determinism across thread counts (issue 19 §2): the same run on 1, 2, 3, 4, 8 and 16
 //! rayon threads ends in bit-identical positions, velocities, spins, contacts and ledger, on
-//! systems large enough for every parallel path (docs/architecture.md "Determinism").
+//! systems large enough for every parallel path (docs/architecture.md "Determinism"). Each
+//! test asserts through `Engine::path_counts` that the paths it names were taken: the
+//! parallel neighbour search (from 4096 monomers) and, on one thread, the pipelined pass's
+//! load ring (from 65 536 pairs; lowered here with `set_ring_min_pairs` so that a 9000-monomer
+//! system takes it).
 //!
 //! Exact equality is the expected value, not a tolerance: every per-monomer sum runs in a
 //! fixed order over the CSR contact list and every scalar reduction over fixed chunks, so
@@ -9,7 +13,7 @@
 //! Oversubscribing the cores (8 and 16 threads on 2) only changes the interleaving.
 
 use glam::DVec3;
-use jkr_contact::engine::BoxMotion;
+use jkr_contact::engine::{BoxMotion, PathCounts};
 use jkr_contact::synthetic::{lattice_gas, random_aggregate};
 use jkr_contact::{Boundary, ContactRecord, EnergyLedger, Engine, EngineConfig, Material, State};
 use rand::{RngExt, SeedableRng};
@@ -33,6 +37,8 @@ struct Final {
     ledger: EnergyLedger,
     virial: Option<f64>,
     rebuilds: u64,
+    /// Which paths the run took: not compared (the ring is a one-thread path).
+    paths: PathCounts,
 }
 
 impl Final {
@@ -45,12 +51,14 @@ impl Final {
             ledger: e.ledger(),
             virial: e.virial_pressure_dyn_cm2(),
             rebuilds: e.pair_list_rebuilds(),
+            paths: e.path_counts(),
         }
     }
 }
 
 /// Runs `run` on a fresh rayon pool of each of [`THREADS`] and asserts that every final
-/// state equals the one-thread state bit for bit; returns that state for path checks.
+/// state equals the one-thread state bit for bit and that every run with more than one
+/// thread searched its neighbours in parallel; returns the one-thread state for path checks.
 fn same_at_every_thread_count(run: impl Fn() -> Final + Sync) -> Final {
     let mut states = THREADS.iter().map(|&t| {
         let s = rayon::ThreadPoolBuilder::new()
@@ -75,7 +83,15 @@ fn same_at_every_thread_count(run: impl Fn() -> Final + Sync) -> Final {
         assert_eq!(s.ledger, first.ledger, "{t} threads: ledger differs");
         assert_eq!(s.virial, first.virial, "{t} threads: virial differs");
         assert_eq!(s.rebuilds, first.rebuilds, "{t} threads: rebuilds differ");
+        // Every rebuild (the initial one included) of a >= 4096-monomer system searches in
+        // parallel blocks; with several threads the pass is never the pipelined one.
+        assert_eq!(s.paths.parallel_searches, s.rebuilds, "{t} threads");
+        assert_eq!(
+            s.paths.ring_passes, 0,
+            "{t} threads: ring pass on several threads"
+        );
     }
+    assert_eq!(first.paths.parallel_searches, first.rebuilds);
     first
 }
 
@@ -92,11 +108,15 @@ fn spins(n: usize, seed: u64, w_rad_s: f64) -> Vec<DVec3> {
         .collect()
 }
 
-/// A spinning random aggregate of `n` ice monomers in open space, `steps` steps.
-fn open_run(n: usize, k_n: f64, steps: u64) -> Final {
+/// A spinning random aggregate of `n` ice monomers in open space, `steps` steps; with
+/// `ring`, every pair list gets a load ring (`set_ring_min_pairs(0)`) and the walk branches
+/// rarely (1 %), so that contact partners are close in index and the ring is less than half
+/// the pair list (`ring.rs`, `ring_layout`).
+fn open_run(n: usize, k_n: f64, steps: u64, ring: bool) -> Final {
     let m = Material::ice();
     let c = m.constants().unwrap();
-    let (pos, vel) = random_aggregate(&m, n, 7, 0.3, 400.0).unwrap();
+    let branch = if ring { 0.01 } else { 0.3 };
+    let (pos, vel) = random_aggregate(&m, n, 7, branch, 400.0).unwrap();
     let w = spins(n, 8, 400.0 / c.r0_cm);
     let mut e = Engine::new(
         &m,
@@ -109,6 +129,9 @@ fn open_run(n: usize, k_n: f64, steps: u64) -> Final {
         EngineConfig::with_default_dt(&c, k_n, Boundary::Open),
     )
     .unwrap();
+    if ring {
+        e.set_ring_min_pairs(0);
+    }
     assert!(e.len() >= PAR_SEARCH_MONOMERS);
     assert!(e.pair_list_len() >= PAR_PAIRS, "{}", e.pair_list_len());
     e.run(steps);
@@ -120,16 +143,31 @@ fn open_run(n: usize, k_n: f64, steps: u64) -> Final {
 /// the parallel fused kicks and (in rebuilds) the parallel neighbour search.
 #[test]
 fn open_undamped_any_thread_count_is_bit_identical() {
-    let f = same_at_every_thread_count(|| open_run(5000, 0.0, 150));
+    let f = same_at_every_thread_count(|| open_run(5000, 0.0, 150, false));
     assert!(f.rebuilds > 1, "no pair-list rebuild within the run");
     assert!(f.contacts.len() > 1000);
+    // 5000 monomers have fewer than 65 536 pairs: the one-thread pass without the ring.
+    assert!(f.paths.ring_passes == 0 && f.rebuilds > 1);
+}
+
+/// The same with the load ring on one thread (every pipelined pass but each `run` call's
+/// last writes the loads into the ring, far pairs to the whole array too), against the
+/// parallel pair pass on 2 to 16 threads.
+#[test]
+fn open_undamped_ring_any_thread_count_is_bit_identical() {
+    let steps = 150;
+    let f = same_at_every_thread_count(|| open_run(9000, 0.0, steps, true));
+    assert!(f.rebuilds > 1, "no pair-list rebuild within the run");
+    // One `run` call: all passes but the last use the ring.
+    assert_eq!(f.paths.ring_passes, steps - 1);
+    assert!(f.ledger.dissipated_breaking_erg > 0.0, "no contact broke");
 }
 
 /// Open space with damping (k_n > 0): separate half-kick passes with the damping work summed
 /// in fixed chunks between them, the non-pipelined path on every thread count.
 #[test]
 fn open_damped_any_thread_count_is_bit_identical() {
-    let f = same_at_every_thread_count(|| open_run(5000, 0.1, 100));
+    let f = same_at_every_thread_count(|| open_run(5000, 0.1, 100, false));
     assert!(f.rebuilds > 1, "no pair-list rebuild within the run");
     assert!(f.ledger.dissipated_damping_erg != 0.0);
 }

@@ -50,6 +50,7 @@ mod setup;
 mod state;
 mod step;
 mod tallies;
+mod test_hooks;
 #[cfg(test)]
 mod tests;
 
@@ -58,6 +59,8 @@ pub use config::{
     MAX_DT_OVER_TC, MAX_INITIAL_OVERLAP_OVER_DELTA0,
 };
 pub use state::{State, StateFile};
+#[doc(hidden)]
+pub use test_hooks::PathCounts;
 
 use crate::{Material, MaterialConstants};
 use pair_list::PairList;

@@ -46,15 +46,16 @@ impl NeighborSearch {
     }
 
     /// Fills `out` with every pair (i < j, shift) whose distance is below `cutoff_cm`, sorted
-    /// by (i, j, shift). Periodic positions must lie in [0, side).
+    /// by (i, j, shift). Periodic positions must lie in [0, side). Returns whether the search
+    /// ran in parallel blocks (counted for the tests, `Engine::path_counts`).
     pub(crate) fn find_pairs(
         &mut self,
         pos: &[DVec3],
         side_cm: Option<f64>,
         cutoff_cm: f64,
         out: &mut Vec<PairKey>,
-    ) {
-        self.find_pairs_from(pos, side_cm, cutoff_cm, out, PAR_MIN_PARTICLES);
+    ) -> bool {
+        self.find_pairs_from(pos, side_cm, cutoff_cm, out, PAR_MIN_PARTICLES)
     }
 
     /// [`Self::find_pairs`], parallel from `par_min` particles.
@@ -65,11 +66,11 @@ impl NeighborSearch {
         cutoff_cm: f64,
         out: &mut Vec<PairKey>,
         par_min: usize,
-    ) {
+    ) -> bool {
         out.clear();
         let n = pos.len();
         if n < 2 {
-            return;
+            return false;
         }
         let cut2 = cutoff_cm * cutoff_cm;
         // Grid geometry.
@@ -78,7 +79,7 @@ impl NeighborSearch {
                 let m = (l / cutoff_cm).floor();
                 if m < 3.0 {
                     brute_force_periodic(pos, l, cut2, out);
-                    return;
+                    return false;
                 }
                 let m = m.min((1u64 << 20) as f64) as i64;
                 (DVec3::ZERO, l / m as f64, [m, m, m])
@@ -235,8 +236,10 @@ impl NeighborSearch {
             for b in blocks {
                 out.extend_from_slice(&b);
             }
+            true
         } else {
             search(0..n, out);
+            false
         }
     }
 }

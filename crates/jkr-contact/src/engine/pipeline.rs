@@ -46,6 +46,7 @@ impl Engine {
         let n = self.particles.pos.len();
         let dt = self.config.dt_s;
         let ring = next.is_some() && !self.pipe.ring.is_empty();
+        self.count.ring_passes += u64::from(ring);
         let mask = if ring {
             self.pipe.ring.len() - 1
         } else {

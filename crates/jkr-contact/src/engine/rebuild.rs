@@ -11,12 +11,13 @@ impl Engine {
     /// existing pairs and every active contact, and the particle -> pair CSR list.
     pub(crate) fn rebuild_pair_list(&mut self) {
         let side = self.pbox.periodic.then_some(self.pbox.side_cm);
-        self.list.spare.search.find_pairs(
+        let parallel = self.list.spare.search.find_pairs(
             &self.particles.pos,
             side,
             self.list.cutoff_cm,
             &mut self.list.spare.keys,
         );
+        self.count.parallel_searches += u64::from(parallel);
         // Old pairs must be sorted for the merge, together with their last loads (the
         // break-timing correction of the coming pair pass reads them). Wraps can change
         // shifts and hence the order: co-sort through a reused permutation buffer.

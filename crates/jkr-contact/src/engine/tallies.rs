@@ -40,4 +40,9 @@ pub(crate) struct Counters {
     pub(crate) steps: u64,
     /// Pair-list rebuilds, the initial one included.
     pub(crate) rebuilds: u64,
+    /// Neighbour searches that ran in parallel blocks (a test hook: `Engine::path_counts`).
+    pub(crate) parallel_searches: u64,
+    /// Pipelined passes that kept the pair loads in the ring (a test hook:
+    /// `Engine::path_counts`).
+    pub(crate) ring_passes: u64,
 }
