@@ -57,12 +57,13 @@ fn compression_reaches_the_target_and_records_pressure() {
 }
 
 /// A compression stopped at a checkpoint, written, read back and continued gives the same
-/// bytes as the uninterrupted run (restart exactness, issue 3 "Round trip").
+/// bytes as the uninterrupted run (restart exactness, issue 3 "Round trip"): a damped
+/// (k_n = 0.1) shrinking-box restart that takes the remaining steps only.
 #[test]
 fn continued_run_is_bit_identical() {
     let agg = bcca(64, 2, &Material::ice()).unwrap();
     let params = fast(0.12);
-    let (straight, _) = compress(&agg, &params).unwrap();
+    let (straight, straight_curve) = compress(&agg, &params).unwrap();
 
     let mut first = params.clone();
     first.max_steps = Some(3 * SEGMENT_STEPS);
@@ -72,18 +73,15 @@ fn continued_run_is_bit_identical() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("checkpoint.json");
     partial.write(&path).unwrap();
-    let (resumed, _) = compress(&Aggregate::read(&path).unwrap(), &params).unwrap();
+    let (resumed, resumed_curve) = compress(&Aggregate::read(&path).unwrap(), &params).unwrap();
+    assert_eq!(
+        straight_curve.compression_steps,
+        3 * SEGMENT_STEPS + resumed_curve.compression_steps
+    );
 
-    assert_eq!(straight.state.positions_cm, resumed.state.positions_cm);
-    assert_eq!(
-        straight.state.velocities_cm_s,
-        resumed.state.velocities_cm_s
-    );
-    assert_eq!(
-        straight.state.angular_velocities_rad_s,
-        resumed.state.angular_velocities_rad_s
-    );
-    assert_eq!(straight.state.contacts, resumed.state.contacts);
+    // The whole state: positions, velocities, spins, contact records with their pointers
+    // and twist (the contacts' irreversible displacements).
+    assert!(straight.state == resumed.state, "states differ");
     assert_eq!(straight.box_side_cm, resumed.box_side_cm);
 }
 
@@ -207,12 +205,7 @@ fn both_box_motions_reach_the_target_and_continue_exactly() {
         first.max_steps = Some(3 * SEGMENT_STEPS);
         let (partial, _) = compress(&agg, &first).unwrap();
         let (resumed, _) = compress(&partial, &params).unwrap();
-        assert_eq!(straight.state.positions_cm, resumed.state.positions_cm);
-        assert_eq!(
-            straight.state.velocities_cm_s,
-            resumed.state.velocities_cm_s
-        );
-        assert_eq!(straight.state.contacts, resumed.state.contacts);
+        assert!(straight.state == resumed.state, "{name}: states differ");
         assert_eq!(straight.box_side_cm, resumed.box_side_cm);
     }
 }

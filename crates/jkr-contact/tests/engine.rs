@@ -1,4 +1,4 @@
-//! Engine validation: determinism across thread counts, bit-identical restart, conservation
+//! Engine validation: determinism across thread counts (restarts: `restart.rs`), conservation
 //! on random clusters (proptest), periodic boxes (wrapping, moving images, boundary work),
 //! virial pressure, bad input.
 
@@ -76,36 +76,6 @@ fn one_and_two_threads_are_bit_identical() {
     assert!(a.1 == b.1 && a.2 == b.2, "velocities differ");
     assert!(a.3 == b.3, "contacts differ");
     assert_eq!(a.4, b.4);
-}
-
-/// Export (positions, velocities, spins, contact records, JSON round trip) and rebuild: the
-/// continued runs are bit-identical (k_n = 0; docs/architecture.md).
-#[test]
-fn restart_from_records_is_bit_identical() {
-    let m = Material::ice();
-    let c = m.constants().unwrap();
-    let mut a = cluster(&m, 200, 5, 500.0, 0.0);
-    a.run(500);
-    let records: Vec<ContactRecord> =
-        serde_json::from_str(&serde_json::to_string(&a.contacts()).unwrap()).unwrap();
-    let pos: Vec<DVec3> =
-        serde_json::from_str(&serde_json::to_string(a.positions()).unwrap()).unwrap();
-    let mut b = Engine::new(
-        &m,
-        State {
-            positions_cm: pos,
-            velocities_cm_s: a.velocities().to_vec(),
-            angular_velocities_rad_s: a.angular_velocities().to_vec(),
-            contacts: records,
-        },
-        EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
-    )
-    .unwrap();
-    a.run(500);
-    b.run(500);
-    assert!(a.positions() == b.positions());
-    assert!(a.angular_velocities() == b.angular_velocities());
-    assert_eq!(a.contacts(), b.contacts());
 }
 
 /// The pair pass renormalises the contact pointers only to first order (n (3 - |n|^2)/2,
@@ -703,44 +673,6 @@ fn periodic_one_and_two_threads_are_bit_identical() {
 #[test]
 fn affine_periodic_one_and_two_threads_are_bit_identical() {
     periodic_threads_are_bit_identical(BoxMotion::Affine);
-}
-
-/// Bit-identical restart in a periodic box (fixed side, k_n = 0).
-#[test]
-fn periodic_restart_is_bit_identical() {
-    let m = Material::ice();
-    let c = m.constants().unwrap();
-    let (pos, vel, l) = lattice_gas(&m, 14, 8, 500.0).unwrap();
-    let n = pos.len();
-    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
-    let mut a = Engine::new(
-        &m,
-        State {
-            positions_cm: pos,
-            velocities_cm_s: vel,
-            angular_velocities_rad_s: vec![DVec3::ZERO; n],
-            contacts: vec![],
-        },
-        cfg,
-    )
-    .unwrap();
-    a.run(200);
-    let mut b = Engine::new(
-        &m,
-        State {
-            positions_cm: a.positions().to_vec(),
-            velocities_cm_s: a.velocities().to_vec(),
-            angular_velocities_rad_s: a.angular_velocities().to_vec(),
-            contacts: a.contacts(),
-        },
-        cfg,
-    )
-    .unwrap();
-    a.run(200);
-    b.run(200);
-    assert!(a.positions() == b.positions());
-    assert!(a.velocities() == b.velocities());
-    assert_eq!(a.contacts(), b.contacts());
 }
 
 /// Long run (about a minute in release on 2 cores): the 16 000-monomer benchmark aggregate,
