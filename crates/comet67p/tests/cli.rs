@@ -60,6 +60,45 @@ fn table_json_rows_have_the_issue_keys() {
     // First row at the Eq. 21 bound 0.2711, last at the 0.7 cap.
     assert!((rows[0]["phi_p"].as_f64().unwrap() - 0.2711).abs() < 1e-4);
     assert_eq!(rows[6]["phi_p"].as_f64().unwrap(), 0.7);
+    // The last row by hand (docs/comet67p.md steps 1-5; silicate, Table 1: r0 = 1e-5 cm,
+    // rho0 = 2.65, gamma = 20 erg/cm^2, xi_crit = 2e-7 cm; default comet: D = 4 km,
+    // rho_bulk = 0.532, G = 6.6743e-8), phi = 0.7, T_agg = 100 Pa:
+    let (phi, pi) = (0.7f64, std::f64::consts::PI);
+    let phi_max = std::f64::consts::SQRT_2 * pi / 6.0;
+    let r = &rows[6];
+    let close = |key: &str, want: f64| {
+        let got = r[key].as_f64().unwrap();
+        assert!((got / want - 1.0).abs() < 1e-9, "{key}: {got} vs {want}");
+    };
+    // Eq. 19, 18: T_p = 6e5 Pa (20/100) phi^1.8 = 63 147.7 Pa, a/r_p = sqrt(T_agg/T_p).
+    let x = (100.0 / (6e5 * 0.2 * phi.powf(1.8))).sqrt();
+    close("a_over_rp", x);
+    // Eq. 5: P_comp = (E_roll/r0^3)(1/phi - 1/phi_max)^-3, E_roll = 6 pi^2 gamma r0 xi_crit;
+    // 4.972888e8 Pa (1 Pa = 10 dyn/cm^2).
+    let e_roll = 6.0 * pi * pi * 20.0 * 1e-5 * 2e-7;
+    let p_comp = e_roll / 1e-15 * (1.0 / phi - 1.0 / phi_max).powi(-3) / 10.0;
+    close("p_comp_pa", p_comp);
+    // Eq. 24 and P_c,p = P_c (r_p/a)^2: P_c = G (M/2)^2/(pi R^4) = 105.496 Pa, 66 621.4 Pa.
+    let (big_r, rho_bulk) = (2e5f64, 0.532);
+    let mass = 4.0 / 3.0 * pi * big_r.powi(3) * rho_bulk;
+    let p_c = 6.6743e-8 * (mass / 2.0).powi(2) / (pi * big_r.powi(4)) / 10.0;
+    close("p_cp_pa", p_c / (x * x));
+    // Eqs. 6, 14 at phi_s = phi_p, C = 1.5: eps = (2 pi/(3C)) x (2+s)/(1+s)^2, phi_e =
+    // phi_s (1 + eps), v0^2 = (2 C E_roll/m0)(phi_e/phi_s) x^3 [u_e^-2 - u_s^-2]: 298.592 cm/s.
+    let (c, m0) = (1.5, 4.0 / 3.0 * pi * 1e-15 * 2.65);
+    let s = (1.0 - x * x).sqrt();
+    let phi_e = phi * (1.0 + 2.0 * pi / (3.0 * c) * x * (2.0 + s) / (1.0 + s).powi(2));
+    let u = |p: f64| 1.0 / p - 1.0 / phi_max;
+    let v0 =
+        (2.0 * c * e_roll / m0 * (phi_e / phi) * x.powi(3) * (u(phi_e).powi(-2) - u(phi).powi(-2)))
+            .sqrt();
+    close("v0_cm_s", v0);
+    // Eqs. 25, 26 (silicate pebbles at their own density 2.65): 0.0212892 um.
+    let m_b = 2.4e-7 * (p_comp / 1e5).powf(-2.4) * (v0 / 100.0).powf(-4.0 / 3.0);
+    close(
+        "r_bounce_um",
+        (3.0 * m_b / (4.0 * pi * 2.65 * phi)).cbrt() * 1e4,
+    );
 }
 
 #[test]

@@ -80,7 +80,21 @@ fn v0_contact_power_law_json() {
         "--v0-cm-s",
         "1e-3",
     ]);
-    assert!(p["a_over_rp"].as_f64().unwrap() > 0.0);
+    // The corrected low-velocity law (docs/contact-model.md §4), by hand from Table 1
+    // (silicate: r0 = 1e-5 cm, rho0 = 2.65, gamma = 20, xi_crit = 2e-7 cm; E_roll =
+    // 6 pi^2 gamma r0 xi_crit, m0 = (4/3) pi r0^3 rho0): a/r_p = (m0/(2 pi E_roll))^(1/4)
+    // (1 - phi_s/phi_max)^(3/4) (v0/phi_s)^(1/2) = 1.149238e-3.
+    let phi_max = std::f64::consts::SQRT_2 * std::f64::consts::PI / 6.0;
+    let pi = std::f64::consts::PI;
+    let (e_sil, m0_sil) = (
+        6.0 * pi * pi * 20.0 * 1e-5 * 2e-7,
+        4.0 / 3.0 * pi * 1e-15 * 2.65,
+    );
+    let want = (m0_sil / (2.0 * pi * e_sil)).powf(0.25)
+        * (1.0 - 0.3 / phi_max).powf(0.75)
+        * (1e-3f64 / 0.3).sqrt();
+    let got = p["a_over_rp"].as_f64().unwrap();
+    assert!((got / want - 1.0).abs() < 1e-12, "{got} vs {want}");
     let v2 = json(&[
         "--json",
         "v0",
@@ -93,7 +107,26 @@ fn v0_contact_power_law_json() {
         "--model",
         "2",
     ]);
-    assert!(v2["v0_cm_s"].as_f64().unwrap() > 0.0);
+    // Model 2 (docs/contact-model.md §1, Appendix A) by hand, ice (r0 = 1e-5 cm, rho0 = 1,
+    // gamma = 100, xi_crit = 8e-8 cm), C_2 = 7.1, x = a/r_p = 0.2, s = sqrt(1 - x^2):
+    // eps = (2 pi/(3 C_2)) (2 + s)/(1 + s), phi_e = phi_s (1 + eps), and the energy balance
+    // with the compressed volume C_2 a^2 delta, delta/r_p = 1 - s:
+    // v0^2 = (2 C_2 E_roll/m0) (phi_e/phi_s) x^2 (1 - s) [u_e^-2 - u_s^-2],
+    // u = 1/phi - 1/phi_max: v0 = 18.77572 cm/s.
+    let (e_ice, m0_ice) = (6.0 * pi * pi * 100.0 * 1e-5 * 8e-8, 4.0 / 3.0 * pi * 1e-15);
+    let (c2, phi_s, x) = (7.1, 0.1, 0.2f64);
+    let s = (1.0 - x * x).sqrt();
+    let phi_e = phi_s * (1.0 + 2.0 * pi / (3.0 * c2) * (2.0 + s) / (1.0 + s));
+    let u = |phi: f64| 1.0 / phi - 1.0 / phi_max;
+    let want = (2.0 * c2 * e_ice / m0_ice
+        * (phi_e / phi_s)
+        * x
+        * x
+        * (1.0 - s)
+        * (u(phi_e).powi(-2) - u(phi_s).powi(-2)))
+    .sqrt();
+    let got = v2["v0_cm_s"].as_f64().unwrap();
+    assert!((got / want - 1.0).abs() < 1e-12, "{got} vs {want}");
 }
 
 /// Expected: the CSV header of docs/contact-model.md §8, K rows, exact decade end points.

@@ -44,14 +44,16 @@ fn fit_recovers_exact_constants() {
 }
 
 /// Data with 0.05 dex log-normal scatter on v0 (about the scatter of the paper's Fig. 4), 96
-/// points, C = 1.5: the fit is within 10% (the statistical error of C is ~2%, estimated from
-/// sigma = 0.05 dex, 96 points and d log v0/d log C ~ 0.3 at these a/r_p).
+/// points, C = 1.5: the fit is within 6 %, three times the statistical error of C, ~2 %
+/// (estimated from sigma = 0.05 dex, 96 points and d log v0/d log C ~ 0.3 at these a/r_p;
+/// measured over seeds 1-40: standard deviation 2.1 %, largest 4.8 %; seeds 1-3: +4.5, +3.9,
+/// +1.7 %).
 #[test]
 fn fit_recovers_c_from_noisy_data() {
     for seed in [1, 2, 3] {
         let pts = synthetic(1.5, 0.05, seed);
         let r = fit_c(&pts, &FitOptions::default_for(FitTarget::C)).unwrap();
-        assert!((r.best / 1.5 - 1.0).abs() < 0.1, "seed {seed}: {}", r.best);
+        assert!((r.best / 1.5 - 1.0).abs() < 0.06, "seed {seed}: {}", r.best);
         // sigma^2 ~ N noise^2 = 96 * 0.0025 = 0.24, within a factor 2.
         assert!(
             r.sigma2_min > 0.12 && r.sigma2_min < 0.48,

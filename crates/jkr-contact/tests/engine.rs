@@ -135,9 +135,11 @@ proptest! {
     /// Issue 2 §3: random ice or silicate clusters (2-50 monomers, random velocities up to
     /// 10 m/s and spins)
     /// with k_n = 0 conserve linear momentum to rounding (forces are pairwise antisymmetric)
-    /// and the ledger total to 2e-2 of its scale (O(dt^2) Verlet error plus O(F_c^2 dt^2/mu)
-    /// per make/break event; typical 1e-4..1e-3); with k_n > 0 the same holds once the
-    /// damping work (exact per-kick accounting) is counted.
+    /// and the ledger total to 6e-3 (ice) or 1.5e-2 (silicate) of its scale (O(dt^2) Verlet
+    /// error plus O(F_c^2 dt^2/mu) per make/break event); with k_n > 0 the same holds once
+    /// the damping work (exact per-kick accounting) is counted. Measured over 128 cases:
+    /// ice median 4.8e-4, max 2.6e-3; silicate median 3.9e-3, max 6.3e-3 (7.7e-3 seen once
+    /// before, docs/validation.md): the bounds are about 2x the largest.
     #[test]
     fn random_clusters_conserve_momentum_and_ledger(
         n in 2usize..50, seed in 0u64..1_000_000, v in 1.0f64..1000.0, damped in proptest::bool::ANY,
@@ -155,7 +157,8 @@ proptest! {
         let l = e.ledger();
         let err = l.relative_error_since(&l0);
         eprintln!("cluster {} n {n} v {v:.0} k_n {k_n}: ledger err {err:.2e}, momentum {:.1e}", m.name, dp / scale_p.max(1e-300));
-        prop_assert!(err < 2e-2, "ledger error {err:e}: {l0:?} -> {l:?}");
+        let bound = if silicate { 1.5e-2 } else { 6e-3 };
+        prop_assert!(err < bound, "ledger error {err:e}: {l0:?} -> {l:?}");
         if damped {
             prop_assert!(l.dissipated_damping_erg >= 0.0);
         } else {
