@@ -139,6 +139,109 @@ fn full_pipeline_on_a_tiny_aggregate() {
             "x.json",
         ],
     );
+    check_pipeline_contents(dir);
+}
+
+/// The files of [`full_pipeline_on_a_tiny_aggregate`] hold what their commands promise
+/// (counts, radii, round trips), each recomputed here from the files themselves.
+fn check_pipeline_contents(dir: &Path) {
+    use aggregate_gen::Aggregate;
+    use glam::DVec3;
+    let read = |name: &str| Aggregate::read(&dir.join(name)).unwrap();
+    let (c, s, s8, t) = (
+        read("c.json"),
+        read("s.json"),
+        read("s8.json"),
+        read("t.json"),
+    );
+    let r0 = c.material.r0_cm;
+    let l = c.box_side_cm.unwrap();
+    let carve = |a: &Aggregate| a.provenance.last().unwrap().parameters.clone();
+    // Carve: the sphere inscribed in the cell (radius L/2 about its centre, docs/physics.md
+    // §5.4); every kept monomer is one of those inside, the outputs are open.
+    let inside = |pos: &[DVec3], centre: DVec3, radius: f64| {
+        pos.iter().filter(|x| x.distance(centre) <= radius).count()
+    };
+    let (p, p8) = (carve(&s), carve(&s8));
+    assert_eq!(p["cell_monomers"], 64);
+    assert_eq!(p["sphere_radius_cm"].as_f64(), Some(l / 2.0));
+    let n_in = inside(&c.state.positions_cm, DVec3::splat(l / 2.0), l / 2.0);
+    assert_eq!(p["carved_monomers"], n_in);
+    assert_eq!(p["kept_monomers"], s.monomers());
+    assert!(s.monomers() <= n_in && s.monomers() > 0 && s.box_side_cm.is_none());
+    // The relaxed sphere stays within its radius (plus the relaxation's drift, < 2 r0) of
+    // its centre of mass.
+    let com = s.state.positions_cm.iter().sum::<DVec3>() / s.monomers() as f64;
+    assert!(s
+        .state
+        .positions_cm
+        .iter()
+        .all(|x| x.distance(com) < l / 2.0 + 2.0 * r0));
+    // Merge-eight: the 2 x 2 x 2 tiling (512 monomers) and the sphere of radius L about its
+    // centre (L, L, L).
+    let mut tiled = Vec::new();
+    for k in 0..8 {
+        let shift = DVec3::new((k & 1) as f64, ((k >> 1) & 1) as f64, (k >> 2) as f64) * l;
+        tiled.extend(c.state.positions_cm.iter().map(|x| *x + shift));
+    }
+    assert_eq!(p8["cell_monomers"], 512);
+    assert_eq!(p8["sphere_radius_cm"].as_f64(), Some(l));
+    let n8 = inside(&tiled, DVec3::splat(l), l);
+    assert_eq!(p8["carved_monomers"], n8);
+    assert_eq!(p8["kept_monomers"], s8.monomers());
+    assert!(s8.monomers() <= n8 && s8.monomers() > s.monomers());
+    // Every stored contact is within the contact range 2 r0 + delta_c (a few 1e-3 r0).
+    for a in [&s, &s8] {
+        let x = &a.state.positions_cm;
+        assert!(a
+            .state
+            .contacts
+            .iter()
+            .all(|k| x[k.i].distance(x[k.j]) < 2.01 * r0));
+    }
+    // export -> import (LAMMPS data, SI units, atoms renumbered by import): the same
+    // monomers to 1e-12 r0 and the same contact pairs under the matching of positions.
+    assert_eq!(t.monomers(), s.monomers());
+    let perm: Vec<usize> = s
+        .state
+        .positions_cm
+        .iter()
+        .map(|x| {
+            let (k, d) = t
+                .state
+                .positions_cm
+                .iter()
+                .map(|y| y.distance(*x))
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            assert!(d < 1e-12 * r0, "monomer at {x} moved by {d:e} cm");
+            k
+        })
+        .collect();
+    let pairs = |a: &Aggregate, map: &dyn Fn(usize) -> usize| {
+        let mut v: Vec<(usize, usize)> = a
+            .state
+            .contacts
+            .iter()
+            .map(|k| (map(k.i).min(map(k.j)), map(k.i).max(map(k.j))))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(pairs(&s, &|i| perm[i]), pairs(&t, &|i| i));
+    // export-vtk: one point per monomer, one line per contact.
+    let vtp = std::fs::read_to_string(dir.join("s.vtp")).unwrap();
+    assert!(
+        vtp.contains(&format!("NumberOfPoints=\"{}\"", s.monomers())),
+        "{vtp:.300}"
+    );
+    assert!(vtp.contains(&format!("NumberOfLines=\"{}\"", s.state.contacts.len())));
+    // XYZ import in units of r0: a silicate dimer 2 r0 apart, one contact.
+    let x = read("x.json");
+    let d = x.state.positions_cm[0].distance(x.state.positions_cm[1]);
+    assert!((d / (2.0 * x.material.r0_cm) - 1.0).abs() < 1e-12, "{d}");
+    assert_eq!(x.state.contacts.len(), 1);
 }
 
 #[test]
