@@ -118,15 +118,29 @@ mod tests {
         assert!(s.ends_with("</VTKFile>\n"));
     }
 
-    /// Reads the file back with PyPI's `vtk` when python3 and vtk are available (skips
-    /// otherwise): proves that VTK 9, hence ParaView and VisIt, opens it.
+    /// Whether the external tools must be present: under CI (`CI` set and not "false" or
+    /// "0") or with `PEBBLE_REQUIRE_TOOLS=1` a missing tool fails the test instead of
+    /// skipping it.
+    fn tools_required() -> bool {
+        let ci = std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0");
+        ci || std::env::var("PEBBLE_REQUIRE_TOOLS").is_ok_and(|v| v == "1")
+    }
+
+    /// Reads the file back with PyPI's `vtk` (python3 with `pip install vtk`): proves that
+    /// VTK 9, hence ParaView and VisIt, opens it. Skips where vtk is missing, except under CI
+    /// or `PEBBLE_REQUIRE_TOOLS=1` ([`tools_required`]), where it fails.
     #[test]
     fn vtk_python_reads_it_back_if_available() {
         let probe = std::process::Command::new("python3")
             .args(["-c", "import vtk"])
             .output();
         if !probe.is_ok_and(|o| o.status.success()) {
-            eprintln!("skipped: python3 with the vtk module is not available");
+            assert!(
+                !tools_required(),
+                "python3 with the vtk module is required under CI or PEBBLE_REQUIRE_TOOLS=1: \
+                 install it with `pip install vtk`"
+            );
+            eprintln!("skipped: python3 with the vtk module is not available (pip install vtk)");
             return;
         }
         let agg = bcca(32, 4, &Material::ice()).unwrap();

@@ -141,4 +141,33 @@ mod tests {
         assert_eq!(inputs[0].monomers, MIN_MONOMERS);
         assert!(inputs[0].state.is_file());
     }
+
+    /// The generated data file runs in LAMMPS (`lmp` on PATH, Debian's `lammps` package) with
+    /// the comparison's input `xtask/lammps/in.aggregate`: it reads every atom and takes the
+    /// steps asked for. Skips where `lmp` is missing, except under CI (`CI` set and not
+    /// "false" or "0") or with `PEBBLE_REQUIRE_TOOLS=1`, where it fails.
+    #[test]
+    fn generated_data_runs_in_lammps() {
+        let ci = std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "false" && v != "0");
+        let required = ci || std::env::var("PEBBLE_REQUIRE_TOOLS").is_ok_and(|v| v == "1");
+        let Some(lmp) = super::super::engine::on_path("lmp") else {
+            assert!(
+                !required,
+                "required under CI or PEBBLE_REQUIRE_TOOLS=1: {}",
+                super::super::lammps::INSTALL_HINT
+            );
+            eprintln!("skipped: {}", super::super::lammps::INSTALL_HINT);
+            return;
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let d = generated_data_file(MIN_MONOMERS, dir.path()).unwrap();
+        let lammps = super::super::lammps::Lammps {
+            lmp: &lmp,
+            mpirun: None,
+        };
+        let run = lammps.run(1, &d, 20, dir.path()).unwrap();
+        assert_eq!(run.atoms, MIN_MONOMERS as u64);
+        assert_eq!(run.steps, 20);
+        assert!(run.loop_s.is_finite() && run.loop_s >= 0.0, "{run:?}");
+    }
 }
