@@ -245,3 +245,43 @@ fn checkpoints_refuse_other_options_and_carving() {
     assert!(curve.reached_target);
     carve_with_progress(&done, &CarveParams::default(), &mut NoProgress).unwrap();
 }
+
+/// The simulated compression curve against Eq. 5 (paper; docs/physics.md §3.3, P_comp =
+/// (E_roll/r0^3)(1/phi - 1/phi_max)^-3): a 256-monomer ice BCCA (seed 1) compressed at
+/// C_v = 3e-4 (affine) to phi = 0.4; the sample-weighted P / P_Eq5 in each bin of 0.05 from
+/// 0.1 to 0.4 lies in [0.45, 1.6] while P itself rises ~200x. The band is the measured
+/// scatter at small N: docs/validation.md gives 0.5-1.2 at N = 1024 and slow rates; measured
+/// here 0.94, 1.02, 0.74, 0.94, 1.32, 1.38 (seed 2 at the same rate: 0.49-1.46).
+#[test]
+fn pressure_curve_follows_eq5_at_small_n() {
+    let agg = bcca(256, 1, &Material::ice()).unwrap();
+    let mut p = CompressParams::new(0.4);
+    p.strain_rate = 3e-4;
+    let (_, curve) = compress(&agg, &p).unwrap();
+    assert!(curve.reached_target);
+    let c = Material::ice().constants().unwrap();
+    let phi_max = std::f64::consts::SQRT_2 * PI / 6.0;
+    let mut ratios = Vec::new();
+    for k in 0..6 {
+        let lo = 0.1 + 0.05 * k as f64;
+        let w: Vec<_> = curve
+            .samples
+            .iter()
+            .filter(|s| s.phi >= lo && s.phi < lo + 0.05)
+            .collect();
+        assert!(w.len() >= 5, "bin {lo}: {} windows", w.len());
+        let n: f64 = w.iter().map(|s| s.samples as f64).sum();
+        let mean = |f: &dyn Fn(&aggregate_gen::PressureSample) -> f64| {
+            w.iter().map(|s| f(s) * s.samples as f64).sum::<f64>() / n
+        };
+        // Eq. 5 evaluated here, independently of the curve's own eq5 column (checked too).
+        let eq5 = |phi: f64| c.e_roll_erg / c.r0_cm.powi(3) * (1.0 / phi - 1.0 / phi_max).powi(-3);
+        for s in &w {
+            assert!((s.eq5_dyn_cm2 / eq5(s.phi) - 1.0).abs() < 1e-12);
+        }
+        let ratio = mean(&|s| s.pressure_dyn_cm2) / mean(&|s| eq5(s.phi));
+        ratios.push(ratio);
+    }
+    eprintln!("P / P_Eq5 per bin of 0.05 from 0.1: {ratios:.3?}");
+    assert!(ratios.iter().all(|r| (0.45..1.6).contains(r)), "{ratios:?}");
+}
