@@ -57,12 +57,13 @@ fn compression_reaches_the_target_and_records_pressure() {
 }
 
 /// A compression stopped at a checkpoint, written, read back and continued gives the same
-/// bytes as the uninterrupted run (restart exactness, issue 3 "Round trip").
+/// bytes as the uninterrupted run (restart exactness, issue 3 "Round trip"): a damped
+/// (k_n = 0.1) shrinking-box restart that takes the remaining steps only.
 #[test]
 fn continued_run_is_bit_identical() {
     let agg = bcca(64, 2, &Material::ice()).unwrap();
     let params = fast(0.12);
-    let (straight, _) = compress(&agg, &params).unwrap();
+    let (straight, straight_curve) = compress(&agg, &params).unwrap();
 
     let mut first = params.clone();
     first.max_steps = Some(3 * SEGMENT_STEPS);
@@ -72,18 +73,15 @@ fn continued_run_is_bit_identical() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("checkpoint.json");
     partial.write(&path).unwrap();
-    let (resumed, _) = compress(&Aggregate::read(&path).unwrap(), &params).unwrap();
+    let (resumed, resumed_curve) = compress(&Aggregate::read(&path).unwrap(), &params).unwrap();
+    assert_eq!(
+        straight_curve.compression_steps,
+        3 * SEGMENT_STEPS + resumed_curve.compression_steps
+    );
 
-    assert_eq!(straight.state.positions_cm, resumed.state.positions_cm);
-    assert_eq!(
-        straight.state.velocities_cm_s,
-        resumed.state.velocities_cm_s
-    );
-    assert_eq!(
-        straight.state.angular_velocities_rad_s,
-        resumed.state.angular_velocities_rad_s
-    );
-    assert_eq!(straight.state.contacts, resumed.state.contacts);
+    // The whole state: positions, velocities, spins, contact records with their pointers
+    // and twist (the contacts' irreversible displacements).
+    assert!(straight.state == resumed.state, "states differ");
     assert_eq!(straight.box_side_cm, resumed.box_side_cm);
 }
 
@@ -207,12 +205,7 @@ fn both_box_motions_reach_the_target_and_continue_exactly() {
         first.max_steps = Some(3 * SEGMENT_STEPS);
         let (partial, _) = compress(&agg, &first).unwrap();
         let (resumed, _) = compress(&partial, &params).unwrap();
-        assert_eq!(straight.state.positions_cm, resumed.state.positions_cm);
-        assert_eq!(
-            straight.state.velocities_cm_s,
-            resumed.state.velocities_cm_s
-        );
-        assert_eq!(straight.state.contacts, resumed.state.contacts);
+        assert!(straight.state == resumed.state, "{name}: states differ");
         assert_eq!(straight.box_side_cm, resumed.box_side_cm);
     }
 }
@@ -251,4 +244,44 @@ fn checkpoints_refuse_other_options_and_carving() {
     let (done, curve) = compress(&partial, &fast(0.12)).unwrap();
     assert!(curve.reached_target);
     carve_with_progress(&done, &CarveParams::default(), &mut NoProgress).unwrap();
+}
+
+/// The simulated compression curve against Eq. 5 (paper; docs/physics.md §3.3, P_comp =
+/// (E_roll/r0^3)(1/phi - 1/phi_max)^-3): a 256-monomer ice BCCA (seed 1) compressed at
+/// C_v = 3e-4 (affine) to phi = 0.4; the sample-weighted P / P_Eq5 in each bin of 0.05 from
+/// 0.1 to 0.4 lies in [0.45, 1.6] while P itself rises ~200x. The band is the measured
+/// scatter at small N: docs/validation.md gives 0.5-1.2 at N = 1024 and slow rates; measured
+/// here 0.94, 1.02, 0.74, 0.94, 1.32, 1.38 (seed 2 at the same rate: 0.49-1.46).
+#[test]
+fn pressure_curve_follows_eq5_at_small_n() {
+    let agg = bcca(256, 1, &Material::ice()).unwrap();
+    let mut p = CompressParams::new(0.4);
+    p.strain_rate = 3e-4;
+    let (_, curve) = compress(&agg, &p).unwrap();
+    assert!(curve.reached_target);
+    let c = Material::ice().constants().unwrap();
+    let phi_max = std::f64::consts::SQRT_2 * PI / 6.0;
+    let mut ratios = Vec::new();
+    for k in 0..6 {
+        let lo = 0.1 + 0.05 * k as f64;
+        let w: Vec<_> = curve
+            .samples
+            .iter()
+            .filter(|s| s.phi >= lo && s.phi < lo + 0.05)
+            .collect();
+        assert!(w.len() >= 5, "bin {lo}: {} windows", w.len());
+        let n: f64 = w.iter().map(|s| s.samples as f64).sum();
+        let mean = |f: &dyn Fn(&aggregate_gen::PressureSample) -> f64| {
+            w.iter().map(|s| f(s) * s.samples as f64).sum::<f64>() / n
+        };
+        // Eq. 5 evaluated here, independently of the curve's own eq5 column (checked too).
+        let eq5 = |phi: f64| c.e_roll_erg / c.r0_cm.powi(3) * (1.0 / phi - 1.0 / phi_max).powi(-3);
+        for s in &w {
+            assert!((s.eq5_dyn_cm2 / eq5(s.phi) - 1.0).abs() < 1e-12);
+        }
+        let ratio = mean(&|s| s.pressure_dyn_cm2) / mean(&|s| eq5(s.phi));
+        ratios.push(ratio);
+    }
+    eprintln!("P / P_Eq5 per bin of 0.05 from 0.1: {ratios:.3?}");
+    assert!(ratios.iter().all(|r| (0.45..1.6).contains(r)), "{ratios:?}");
 }

@@ -1,4 +1,4 @@
-//! Engine validation: determinism across thread counts, bit-identical restart, conservation
+//! Engine validation: determinism across thread counts (restarts: `restart.rs`), conservation
 //! on random clusters (proptest), periodic boxes (wrapping, moving images, boundary work),
 //! virial pressure, bad input.
 
@@ -78,36 +78,6 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(a.4, b.4);
 }
 
-/// Export (positions, velocities, spins, contact records, JSON round trip) and rebuild: the
-/// continued runs are bit-identical (k_n = 0; docs/architecture.md).
-#[test]
-fn restart_from_records_is_bit_identical() {
-    let m = Material::ice();
-    let c = m.constants().unwrap();
-    let mut a = cluster(&m, 200, 5, 500.0, 0.0);
-    a.run(500);
-    let records: Vec<ContactRecord> =
-        serde_json::from_str(&serde_json::to_string(&a.contacts()).unwrap()).unwrap();
-    let pos: Vec<DVec3> =
-        serde_json::from_str(&serde_json::to_string(a.positions()).unwrap()).unwrap();
-    let mut b = Engine::new(
-        &m,
-        State {
-            positions_cm: pos,
-            velocities_cm_s: a.velocities().to_vec(),
-            angular_velocities_rad_s: a.angular_velocities().to_vec(),
-            contacts: records,
-        },
-        EngineConfig::with_default_dt(&c, 0.0, Boundary::Open),
-    )
-    .unwrap();
-    a.run(500);
-    b.run(500);
-    assert!(a.positions() == b.positions());
-    assert!(a.angular_velocities() == b.angular_velocities());
-    assert_eq!(a.contacts(), b.contacts());
-}
-
 /// The pair pass renormalises the contact pointers only to first order (n (3 - |n|^2)/2,
 /// branch-free): over a long spinning run they stay unit to rounding (the error is squared
 /// every step, so it cannot accumulate), and records off unit by up to the accepted 1e-6
@@ -165,9 +135,11 @@ proptest! {
     /// Issue 2 §3: random ice or silicate clusters (2-50 monomers, random velocities up to
     /// 10 m/s and spins)
     /// with k_n = 0 conserve linear momentum to rounding (forces are pairwise antisymmetric)
-    /// and the ledger total to 2e-2 of its scale (O(dt^2) Verlet error plus O(F_c^2 dt^2/mu)
-    /// per make/break event; typical 1e-4..1e-3); with k_n > 0 the same holds once the
-    /// damping work (exact per-kick accounting) is counted.
+    /// and the ledger total to 6e-3 (ice) or 1.5e-2 (silicate) of its scale (O(dt^2) Verlet
+    /// error plus O(F_c^2 dt^2/mu) per make/break event); with k_n > 0 the same holds once
+    /// the damping work (exact per-kick accounting) is counted. Measured over 128 cases:
+    /// ice median 4.8e-4, max 2.6e-3; silicate median 3.9e-3, max 6.3e-3 (7.7e-3 seen once
+    /// before, docs/validation.md): the bounds are about 2x the largest.
     #[test]
     fn random_clusters_conserve_momentum_and_ledger(
         n in 2usize..50, seed in 0u64..1_000_000, v in 1.0f64..1000.0, damped in proptest::bool::ANY,
@@ -185,7 +157,8 @@ proptest! {
         let l = e.ledger();
         let err = l.relative_error_since(&l0);
         eprintln!("cluster {} n {n} v {v:.0} k_n {k_n}: ledger err {err:.2e}, momentum {:.1e}", m.name, dp / scale_p.max(1e-300));
-        prop_assert!(err < 2e-2, "ledger error {err:e}: {l0:?} -> {l:?}");
+        let bound = if silicate { 1.5e-2 } else { 6e-3 };
+        prop_assert!(err < bound, "ledger error {err:e}: {l0:?} -> {l:?}");
         if damped {
             prop_assert!(l.dissipated_damping_erg >= 0.0);
         } else {
@@ -703,44 +676,6 @@ fn periodic_one_and_two_threads_are_bit_identical() {
 #[test]
 fn affine_periodic_one_and_two_threads_are_bit_identical() {
     periodic_threads_are_bit_identical(BoxMotion::Affine);
-}
-
-/// Bit-identical restart in a periodic box (fixed side, k_n = 0).
-#[test]
-fn periodic_restart_is_bit_identical() {
-    let m = Material::ice();
-    let c = m.constants().unwrap();
-    let (pos, vel, l) = lattice_gas(&m, 14, 8, 500.0).unwrap();
-    let n = pos.len();
-    let cfg = EngineConfig::with_default_dt(&c, 0.0, Boundary::Periodic { side_cm: l });
-    let mut a = Engine::new(
-        &m,
-        State {
-            positions_cm: pos,
-            velocities_cm_s: vel,
-            angular_velocities_rad_s: vec![DVec3::ZERO; n],
-            contacts: vec![],
-        },
-        cfg,
-    )
-    .unwrap();
-    a.run(200);
-    let mut b = Engine::new(
-        &m,
-        State {
-            positions_cm: a.positions().to_vec(),
-            velocities_cm_s: a.velocities().to_vec(),
-            angular_velocities_rad_s: a.angular_velocities().to_vec(),
-            contacts: a.contacts(),
-        },
-        cfg,
-    )
-    .unwrap();
-    a.run(200);
-    b.run(200);
-    assert!(a.positions() == b.positions());
-    assert!(a.velocities() == b.velocities());
-    assert_eq!(a.contacts(), b.contacts());
 }
 
 /// Long run (about a minute in release on 2 cores): the 16 000-monomer benchmark aggregate,
