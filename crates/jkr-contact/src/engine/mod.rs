@@ -28,7 +28,8 @@
 //! `neighbors` finds the candidates), `kernel` (the pair pass's per-pair work), `loads`
 //! (per-monomer sums), `integrator` (half kicks), `step` (the passes of a step), `pipeline`
 //! (the one-thread pipelined pass), `box_motion` (the moving box), `observe` (accessors,
-//! ledger, virial, memory), `parallel` (threading, no physics). No two files import each
+//! ledger, virial, memory), `snapshot` (the exact snapshot a checkpoint holds), `parallel`
+//! (threading, no physics). No two files import each
 //! other (`tests/tests/module_graph.rs`).
 
 mod box_motion;
@@ -47,6 +48,7 @@ mod pipeline;
 mod rebuild;
 mod ring;
 mod setup;
+mod snapshot;
 mod state;
 mod step;
 mod tallies;
@@ -57,6 +59,7 @@ pub use config::{
     Boundary, BoxMotion, ContactRecord, EngineConfig, EngineError, DEFAULT_DT_OVER_TC,
     MAX_DT_OVER_TC, MAX_INITIAL_OVERLAP_OVER_DELTA0,
 };
+pub use snapshot::{EngineSnapshot, SNAPSHOT_FORMAT_VERSION};
 pub use state::{State, StateFile};
 
 use crate::{Material, MaterialConstants};

@@ -119,6 +119,21 @@ impl Engine {
         std::mem::swap(&mut self.list.load, &mut self.list.spare.load);
         std::mem::swap(&mut self.list.damping, &mut self.list.spare.damping);
         std::mem::swap(&mut self.list.dissipated, &mut self.list.spare.dissipated);
+        self.index_pairs();
+        for s in &mut self.particles.scratch {
+            s.disp = DVec3::ZERO;
+        }
+        self.list.side_at_rebuild_cm = self.pbox.side_cm;
+        // The merge and search buffers are needed only here: release them (rebuilds are rare,
+        // one allocation each costs far less than the search) so that the engine holds about
+        // half the memory between rebuilds.
+        self.list.spare = RebuildBuffers::default();
+        self.count.rebuilds += 1;
+    }
+
+    /// The particle -> pair CSR list, the ring layout and the sum chunks of the current pair
+    /// list: everything derived from it (also what an engine snapshot is restored with).
+    pub(crate) fn index_pairs(&mut self) {
         // CSR particle -> pairs, entries (pair << 2) | far << 1 | is_j, in pair order (far:
         // below, set for the pairs the pipelined pass's ring does not cover).
         assert!(
@@ -151,17 +166,8 @@ impl Engine {
             self.list.csr_start[k] = self.list.csr_start[k - 1];
         }
         self.list.csr_start[0] = 0;
-        for s in &mut self.particles.scratch {
-            s.disp = DVec3::ZERO;
-        }
-        self.list.side_at_rebuild_cm = self.pbox.side_cm;
         self.layout_ring();
         let chunks = self.list.pairs.len().max(n).div_ceil(SUM_CHUNK);
         self.tally.chunk_sums.resize(chunks, 0.0);
-        // The merge and search buffers are needed only here: release them (rebuilds are rare,
-        // one allocation each costs far less than the search) so that the engine holds about
-        // half the memory between rebuilds.
-        self.list.spare = RebuildBuffers::default();
-        self.count.rebuilds += 1;
     }
 }
