@@ -26,6 +26,7 @@
 //! assert!(engine.ledger().relative_error_since(&start) < 1e-12);
 //! ```
 
+pub mod checkpoint;
 pub mod contact_graph;
 pub mod engine;
 pub mod io;

@@ -1,0 +1,203 @@
+//! When a long run writes its checkpoint (docs/collisions.md "Checkpoints and resume"): every
+//! so many seconds of wall time, every so many steps (tests), and on SIGTERM, SIGINT or
+//! SIGUSR1. A signal only sets a flag; the run polls it at a safe point between steps, writes
+//! its checkpoint (atomically, [`crate::io::write_atomically`]) and exits with
+//! [`signal_exit_code`]. A second signal before that ends the process at once.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
+use std::time::{Duration, Instant};
+
+/// The default wall time between checkpoints (s).
+pub const DEFAULT_CHECKPOINT_EVERY_S: f64 = 600.0;
+
+/// Why a checkpoint is due.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Trigger {
+    /// The wall-time or step interval has passed: write it and go on.
+    Interval,
+    /// A signal arrived (its number): write it and exit with [`signal_exit_code`].
+    Signal(i32),
+}
+
+/// A checkpoint interval out of range or a signal handler that could not be installed.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// `--checkpoint-every-s` not finite or negative.
+    #[error("checkpoint_every_s = {0} is out of range: allowed finite and >= 0 (0 turns the wall-time checkpoints off)")]
+    Interval(f64),
+    /// The operating system refused a signal handler.
+    #[error("cannot install the {signal} handler: {source}")]
+    Handler {
+        /// The signal's name.
+        signal: &'static str,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}
+
+/// The signals that ask for a checkpoint and an exit.
+#[cfg(unix)]
+const SIGNALS: [(i32, &str); 3] = [
+    (signal_hook::consts::SIGTERM, "SIGTERM"),
+    (signal_hook::consts::SIGINT, "SIGINT"),
+    (signal_hook::consts::SIGUSR1, "SIGUSR1"),
+];
+#[cfg(not(unix))]
+const SIGNALS: [(i32, &str); 2] = [
+    (signal_hook::consts::SIGTERM, "SIGTERM"),
+    (signal_hook::consts::SIGINT, "SIGINT"),
+];
+
+/// The number of the first signal received (0: none), and whether one arrived at all.
+struct Flags {
+    signal: Arc<AtomicUsize>,
+    seen: Arc<AtomicBool>,
+}
+
+static FLAGS: OnceLock<Result<Flags, (&'static str, std::io::ErrorKind, String)>> = OnceLock::new();
+
+/// Installs the handlers of SIGTERM, SIGINT and SIGUSR1 (once per process; later calls only
+/// report the first call's result). A second such signal before the checkpoint is written
+/// ends the process at once with [`signal_exit_code`] of SIGTERM's kind (143 for SIGTERM).
+pub fn install_signal_handlers() -> Result<(), CheckpointError> {
+    let flags = FLAGS.get_or_init(|| {
+        let f = Flags {
+            signal: Arc::new(AtomicUsize::new(0)),
+            seen: Arc::new(AtomicBool::new(false)),
+        };
+        for (sig, name) in SIGNALS {
+            let err = |e: std::io::Error| (name, e.kind(), e.to_string());
+            // Handlers run in registration order: the shutdown sees the flag of a first signal.
+            signal_hook::flag::register_conditional_shutdown(
+                sig,
+                signal_exit_code(sig),
+                Arc::clone(&f.seen),
+            )
+            .map_err(err)?;
+            signal_hook::flag::register_usize(sig, Arc::clone(&f.signal), sig as usize)
+                .map_err(err)?;
+            signal_hook::flag::register(sig, Arc::clone(&f.seen)).map_err(err)?;
+        }
+        Ok(f)
+    });
+    match flags {
+        Ok(_) => Ok(()),
+        Err((signal, kind, msg)) => Err(CheckpointError::Handler {
+            signal,
+            source: std::io::Error::new(*kind, msg.clone()),
+        }),
+    }
+}
+
+/// The first checkpoint signal received since [`install_signal_handlers`], if any.
+pub fn pending_signal() -> Option<i32> {
+    let f = FLAGS.get()?.as_ref().ok()?;
+    match f.signal.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s as i32),
+    }
+}
+
+/// The exit status of a run stopped by signal `sig` after its checkpoint: 128 + sig, what a
+/// shell reports for a process killed by it (143 SIGTERM, 130 SIGINT, 138 SIGUSR1 on Linux).
+pub fn signal_exit_code(sig: i32) -> i32 {
+    128 + sig
+}
+
+/// The signal's name (`SIGTERM`, ...), or `signal N`.
+pub fn signal_name(sig: i32) -> String {
+    SIGNALS
+        .iter()
+        .find(|(s, _)| *s == sig)
+        .map(|(_, n)| n.to_string())
+        .unwrap_or_else(|| format!("signal {sig}"))
+}
+
+/// Decides, at each safe point of a run, whether a checkpoint is due (a signal first, then
+/// the wall-time and the step intervals).
+#[derive(Debug)]
+pub struct CheckpointClock {
+    every: Option<Duration>,
+    every_steps: Option<u64>,
+    last_time: Instant,
+    last_step: u64,
+}
+
+impl CheckpointClock {
+    /// A checkpoint every `every_s` seconds of wall time (0: none; fractions allowed) and,
+    /// when given, every `every_steps` steps, counted from `step` now.
+    pub fn new(every_s: f64, every_steps: Option<u64>, step: u64) -> Result<Self, CheckpointError> {
+        if !(every_s.is_finite() && every_s >= 0.0) {
+            return Err(CheckpointError::Interval(every_s));
+        }
+        Ok(Self {
+            every: (every_s > 0.0).then(|| Duration::from_secs_f64(every_s)),
+            every_steps: every_steps.filter(|&n| n > 0),
+            last_time: Instant::now(),
+            last_step: step,
+        })
+    }
+
+    /// Whether a checkpoint is due at `step`. An interval trigger restarts both intervals.
+    pub fn poll(&mut self, step: u64) -> Option<Trigger> {
+        if let Some(sig) = pending_signal() {
+            return Some(Trigger::Signal(sig));
+        }
+        let by_time = self.every.is_some_and(|d| self.last_time.elapsed() >= d);
+        let by_steps = self
+            .every_steps
+            .is_some_and(|n| step >= self.last_step.saturating_add(n));
+        if by_time || by_steps {
+            self.last_time = Instant::now();
+            self.last_step = step;
+            return Some(Trigger::Interval);
+        }
+        None
+    }
+
+    /// Steps from `step` to the next step-interval checkpoint (`u64::MAX` without one), so
+    /// that a run can stop its engine call there.
+    pub fn steps_to_next(&self, step: u64) -> u64 {
+        match self.every_steps {
+            Some(n) => self.last_step.saturating_add(n).saturating_sub(step).max(1),
+            None => u64::MAX,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Steps trigger at multiples of the interval; no wall-time trigger with 0; a bad
+    /// interval is named.
+    #[test]
+    fn step_interval_and_validation() {
+        let mut c = CheckpointClock::new(0.0, Some(100), 0).unwrap();
+        assert_eq!(c.poll(99), None);
+        assert_eq!(c.steps_to_next(40), 60);
+        assert_eq!(c.poll(100), Some(Trigger::Interval));
+        assert_eq!(c.poll(150), None);
+        assert_eq!(c.poll(200), Some(Trigger::Interval));
+        let mut w = CheckpointClock::new(1e-9, None, 0).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+        assert_eq!(w.poll(1), Some(Trigger::Interval));
+        assert_eq!(w.steps_to_next(1), u64::MAX);
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            let e = CheckpointClock::new(bad, None, 0).unwrap_err().to_string();
+            assert!(
+                e.contains("checkpoint_every_s") && e.contains(">= 0"),
+                "{e}"
+            );
+        }
+    }
+
+    /// The shell's convention: 128 + the signal number (SIGTERM is 15 on every Unix).
+    #[test]
+    fn exit_codes_and_names() {
+        assert_eq!(signal_exit_code(signal_hook::consts::SIGTERM), 143);
+        assert_eq!(signal_name(signal_hook::consts::SIGINT), "SIGINT");
+        assert_eq!(signal_name(99), "signal 99");
+    }
+}
