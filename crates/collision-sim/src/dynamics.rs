@@ -4,6 +4,8 @@
 use glam::DVec3;
 
 use crate::error::Result;
+use jkr_contact::engine::EngineSnapshot;
+use jkr_contact::EnergyLedger;
 
 /// What the run driver needs from the particle dynamics (`docs/collisions.md`).
 pub(crate) trait Dynamics {
@@ -19,4 +21,9 @@ pub(crate) trait Dynamics {
     fn energy_error(&self) -> f64;
     /// The energy ledger as key/value pairs (erg) for the summary.
     fn energy_ledger(&self) -> serde_json::Value;
+    /// The exact state and the initial ledger for a checkpoint; `None` for dynamics that
+    /// cannot be checkpointed (test doubles).
+    fn snapshot(&self) -> Option<(EngineSnapshot, EnergyLedger)> {
+        None
+    }
 }

@@ -2,7 +2,7 @@
 //! boundaries, no periodic images, `k_n` as given (0 in collisions costs nothing).
 
 use glam::DVec3;
-use jkr_contact::engine::{Boundary, Engine, EngineConfig, State};
+use jkr_contact::engine::{Boundary, Engine, EngineConfig, EngineSnapshot, State};
 use jkr_contact::{EnergyLedger, Material};
 
 use crate::dynamics::Dynamics;
@@ -26,6 +26,13 @@ impl EngineDynamics {
         let engine = Engine::new(material, state, config)
             .map_err(|e| CollisionError::Engine(e.to_string()))?;
         let ledger0 = engine.ledger();
+        Ok(Self { engine, ledger0 })
+    }
+
+    /// The engine of a checkpoint: its exact snapshot and the run's initial ledger.
+    pub(crate) fn from_snapshot(snapshot: EngineSnapshot, ledger0: EnergyLedger) -> Result<Self> {
+        let engine =
+            Engine::from_snapshot(snapshot).map_err(|e| CollisionError::Engine(e.to_string()))?;
         Ok(Self { engine, ledger0 })
     }
 }
@@ -52,5 +59,8 @@ impl Dynamics for EngineDynamics {
             "initial": self.ledger0,
             "final": self.engine.ledger(),
         })
+    }
+    fn snapshot(&self) -> Option<(EngineSnapshot, EnergyLedger)> {
+        Some((self.engine.snapshot(), self.ledger0))
     }
 }

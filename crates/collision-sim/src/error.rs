@@ -56,6 +56,30 @@ pub enum CollisionError {
         /// The underlying I/O error.
         source: std::io::Error,
     },
+    /// A checkpoint signal stopped the run after its checkpoint was written; the same command
+    /// resumes it (docs/collisions.md "Checkpoints and resume").
+    #[error("stopped by {signal} at step {step}; checkpoint written to {path}: run the same command again to resume")]
+    Interrupted {
+        /// The signal's name.
+        signal: String,
+        /// Its number (the exit status is 128 + it).
+        signal_number: i32,
+        /// The step the checkpoint holds.
+        step: u64,
+        /// The checkpoint file.
+        path: PathBuf,
+    },
+    /// A bad checkpoint interval or a signal handler that could not be installed.
+    #[error(transparent)]
+    Checkpoint(#[from] jkr_contact::checkpoint::CheckpointError),
+    /// A checkpoint cannot be used to resume this command.
+    #[error("{path}: cannot resume: {reason}")]
+    Resume {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What differs or is wrong, naming the value.
+        reason: String,
+    },
     /// The figure could not be drawn.
     #[error("{path}: cannot draw the figure: {reason}")]
     Plot {

@@ -8,7 +8,8 @@
 //! * [`measure`]: contact points, a = sqrt(2) a_g, r_p = sqrt(5/3) a_g, N_con and the Monte
 //!   Carlo error 0.29/sqrt(N_con);
 //! * [`outcome`]: stick / bounce / fragment from the contact graph's components;
-//! * [`output`] and [`plot`]: summary.json, connections.csv, VTK snapshots and the Fig. 3 SVG.
+//! * [`output`] and [`plot`]: summary.json, connections.csv, VTK snapshots and the Fig. 3 SVG;
+//! * checkpoints in the run folder and resuming from them ([`CollisionRun::run_checkpointed`]).
 //!
 //! CGS units throughout, the unit in every name.
 //!
@@ -20,6 +21,7 @@
 //! collision_sim::write_outputs(&out, "runs/ice-200".as_ref(), &Default::default()).unwrap();
 //! ```
 
+mod checkpoint;
 mod dynamics;
 mod engine;
 mod error;
@@ -31,6 +33,10 @@ mod run;
 pub mod scene;
 pub mod stopping;
 
+pub use checkpoint::{
+    checkpoint_path, remove_checkpoint, CheckpointOptions, CHECKPOINT_FILE,
+    CHECKPOINT_FORMAT_VERSION,
+};
 pub use error::{CollisionError, Result};
 pub use measure::{ContactPoint, Measurements};
 pub use outcome::Outcome;

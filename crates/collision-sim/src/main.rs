@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 use aggregate_gen::Aggregate;
 use clap::{Parser, Subcommand};
 use collision_sim::{
-    finished_run, write_outputs, CollisionError, CollisionParams, CollisionRun, OutputOptions,
-    Progress, StopRule,
+    finished_run, remove_checkpoint, write_outputs, CheckpointOptions, CollisionError,
+    CollisionParams, CollisionRun, OutputOptions, Progress, StopRule,
 };
 
 #[derive(Parser, Debug)]
@@ -138,9 +138,19 @@ struct RunArgs {
     /// Skip the Fig. 3 SVG.
     #[arg(long)]
     no_figure: bool,
-    /// Overwrite a folder that already holds a finished run.
+    /// Overwrite a folder that already holds a finished run, or start afresh in a folder
+    /// holding a checkpoint (which the new run's replace).
     #[arg(long)]
     force: bool,
+    /// Write a checkpoint (checkpoint.json in the run folder) every this many seconds of wall
+    /// time (fractions allowed; 0: only on a signal). SIGTERM, SIGINT and SIGUSR1 always
+    /// write one and exit with 128 + the signal number (143, 130, 138); the same command on
+    /// the same folder then resumes bit-identically.
+    #[arg(long, default_value_t = jkr_contact::checkpoint::DEFAULT_CHECKPOINT_EVERY_S)]
+    checkpoint_every_s: f64,
+    /// Also write a checkpoint every this many steps (at the first sample after; tests).
+    #[arg(long, hide = true)]
+    checkpoint_every_steps: Option<u64>,
     /// Write the initial two-pebble state to this file as a jkr-contact engine state (JSON,
     /// what `jkr-contact bench --state` and `compare --state` read: e.g. to time a collision
     /// beside the benchmark aggregate in one process) and exit without running the collision.
@@ -156,6 +166,11 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e @ CollisionError::Interrupted { signal_number, .. }) => {
+            eprintln!("collision-sim: {e}");
+            let code = jkr_contact::checkpoint::signal_exit_code(signal_number);
+            ExitCode::from(u8::try_from(code).unwrap_or(1))
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
@@ -190,6 +205,7 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
     };
     // Bad parameters fail before any file is read.
     params.validate()?;
+    jkr_contact::checkpoint::CheckpointClock::new(args.checkpoint_every_s, None, 0)?;
     if let Some(path) = &args.write_scene {
         return write_scene(args, params, path);
     }
@@ -222,14 +238,21 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
         out_dir.display()
     ));
     let mut reporter = Reporter::new(args.max_steps);
-    let out = run.run(|p| reporter.update(p))?;
+    let checkpoints = CheckpointOptions {
+        every_s: args.checkpoint_every_s,
+        every_steps: args.checkpoint_every_steps,
+        force: args.force,
+    };
+    let out = run.run_checkpointed(&out_dir, &checkpoints, |p| reporter.update(p), log);
     reporter.finish();
+    let out = out?;
     let opts = OutputOptions {
         force: args.force,
         vtk: args.vtk,
         figure: !args.no_figure,
     };
     write_outputs(&out, &out_dir, &opts)?;
+    remove_checkpoint(&out_dir)?;
     let r = &out.result;
     log(&format!(
         "done: {} ({:?}) after {} steps, {:.1} s; a = {:.4e} cm, r_p = {:.4e} cm, a/r_p = {:.4}, \

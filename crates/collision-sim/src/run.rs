@@ -300,24 +300,53 @@ impl CollisionRun {
     /// Runs the collision on the jkr-contact engine, calling `progress` at every sample.
     pub fn run(mut self, progress: impl FnMut(&Progress)) -> Result<CollisionOutput> {
         let t0 = Instant::now();
-        // The engine takes the scene's state by value; the run only reads the scene's labels
-        // and geometry from here on.
+        let dynamics = self.fresh_dynamics()?;
+        self.run_with(dynamics, progress, t0)
+    }
+
+    /// The engine of the scene at step 0. It takes the scene's state by value; the run only
+    /// reads the scene's labels and geometry from here on.
+    pub(crate) fn fresh_dynamics(&mut self) -> Result<crate::engine::EngineDynamics> {
         let state = std::mem::take(&mut self.scene.state);
-        let dynamics = crate::engine::EngineDynamics::new(
+        crate::engine::EngineDynamics::new(
             &self.scene.material,
             state,
             self.params.k_n,
             self.dt_s(),
-        )?;
-        self.run_with(dynamics, progress, t0)
+        )
+    }
+
+    /// The collision parameters.
+    pub fn params(&self) -> &CollisionParams {
+        &self.params
+    }
+
+    /// The pebble file name(s) recorded in the summary.
+    pub fn pebble_files(&self) -> &[String] {
+        &self.pebble_files
     }
 
     /// Runs on the given dynamics.
     pub(crate) fn run_with<D: Dynamics>(
         self,
+        dyn_: D,
+        progress: impl FnMut(&Progress),
+        t0: Instant,
+    ) -> Result<CollisionOutput> {
+        self.run_from(dyn_, progress, t0, None, &mut |_, _, _| Ok(()))
+    }
+
+    /// Runs on the given dynamics from `start` (a checkpoint's loop state, `dyn_` holding its
+    /// engine) or from the beginning, calling `hook` at every safe point: after each sample
+    /// that did not stop the run, with the step, the dynamics and a maker of the loop state there (the
+    /// checkpoint's content, `checkpoint.rs`). An error from the hook ends the run with it.
+    pub(crate) fn run_from<D: Dynamics>(
+        self,
         mut dyn_: D,
         mut progress: impl FnMut(&Progress),
         t0: Instant,
+        start: Option<LoopState>,
+        hook: SafePointHook<'_, D>,
     ) -> Result<CollisionOutput> {
         let labels = self.scene.labels.clone();
         let n = labels.len();
@@ -338,7 +367,22 @@ impl CollisionRun {
         let mut momentum_max = 0.0f64;
         let mut min_dist = f64::INFINITY;
         let mut min_step = 0u64;
+        // A checkpoint is taken after a sample: a resumed run advances first.
+        let (mut advance, mut wall_before_s) = (false, 0.0);
+        if let Some(s) = start {
+            (step, n_conn0, momentum_max) = (s.step, s.n_conn0, s.momentum_max);
+            (min_dist, min_step, series) = (s.min_dist_cm, s.min_step, s.series);
+            (snaps.first, snaps.max_compression) = (s.snapshot_first, s.snapshot_max_compression);
+            (stopper, wall_before_s, advance) = (s.stopper, s.wall_s, true);
+        }
         let stop_reason = loop {
+            // --- advance ---
+            if advance {
+                let k = every.min(rule.max_steps - step);
+                dyn_.advance(k)?;
+                step += k;
+            }
+            advance = true;
             // --- sample ---
             dyn_.contact_pairs(&mut pairs);
             let pos = dyn_.positions_cm();
@@ -409,12 +453,21 @@ impl CollisionRun {
             if let Some(reason) = stopper.observe(&s) {
                 break reason;
             }
-            // --- advance ---
-            let k = every.min(rule.max_steps - step);
-            dyn_.advance(k)?;
-            step += k;
+            // --- safe point (checkpoints) ---
+            hook(step, &dyn_, &|| LoopState {
+                step,
+                n_conn0,
+                momentum_max,
+                min_dist_cm: min_dist,
+                min_step,
+                series: series.clone(),
+                snapshot_first: snaps.first.clone(),
+                snapshot_max_compression: snaps.max_compression.clone(),
+                stopper: stopper.clone(),
+                wall_s: wall_before_s + t0.elapsed().as_secs_f64(),
+            })?;
         };
-        let wall_s = t0.elapsed().as_secs_f64();
+        let wall_s = wall_before_s + t0.elapsed().as_secs_f64();
 
         // --- final measurements (paper Sect. 4.1.1) ---
         dyn_.contact_pairs(&mut pairs);
@@ -474,6 +527,35 @@ impl CollisionRun {
         })
     }
 }
+
+/// The run driver's state at a safe point, besides the engine: what a checkpoint holds
+/// (docs/formats.md "Collision checkpoint").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct LoopState {
+    /// Steps taken (the last sample's step).
+    pub(crate) step: u64,
+    /// Connections at step 0.
+    pub(crate) n_conn0: usize,
+    /// Largest momentum error so far.
+    pub(crate) momentum_max: f64,
+    /// Smallest centroid distance so far (cm) and its step.
+    pub(crate) min_dist_cm: f64,
+    pub(crate) min_step: u64,
+    /// The connection time series so far.
+    pub(crate) series: Vec<ConnectionSample>,
+    /// The first and the maximum-compression snapshots (with --vtk).
+    pub(crate) snapshot_first: Option<(u64, Vec<DVec3>)>,
+    pub(crate) snapshot_max_compression: Option<(u64, Vec<DVec3>)>,
+    /// The stopping rule's state.
+    pub(crate) stopper: Stopper,
+    /// Wall time spent so far, in this and earlier sessions (s).
+    pub(crate) wall_s: f64,
+}
+
+/// What `run_from` calls at every safe point: the step, the dynamics and a maker of the loop
+/// state.
+pub(crate) type SafePointHook<'a, D> =
+    &'a mut dyn FnMut(u64, &D, &dyn Fn() -> LoopState) -> Result<()>;
 
 /// Centroids of `v[..n_a]` and `v[n_a..]` (sequential sums: deterministic).
 fn split_means(v: &[DVec3], n_a: usize) -> (DVec3, DVec3) {

@@ -87,8 +87,8 @@ pub enum StopReason {
     StepCap,
 }
 
-/// The stopping-rule state machine.
-#[derive(Debug, Clone)]
+/// The stopping-rule state machine (serialisable: a checkpoint holds it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Stopper {
     rule: StopRule,
     v0_cm_s: f64,
@@ -100,7 +100,7 @@ pub struct Stopper {
     settled: Option<SettleRef>,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct SettleRef {
     since: u64,
     n_cross: usize,
