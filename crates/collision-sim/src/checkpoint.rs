@@ -198,14 +198,14 @@ fn read_checkpoint(path: &Path, identity: &RunIdentity) -> Result<Option<Checkpo
     Ok(Some(c))
 }
 
-/// Writes the checkpoint atomically into `dir` (created if needed).
+/// Writes the checkpoint atomically into `dir` (created if needed); returns its size (bytes).
 fn write_checkpoint(
     dir: &Path,
     identity: &RunIdentity,
     run: &LoopState,
     ledger0: EnergyLedger,
     engine: &EngineSnapshot,
-) -> Result<()> {
+) -> Result<usize> {
     std::fs::create_dir_all(dir).map_err(|e| CollisionError::io(dir, e))?;
     let path = checkpoint_path(dir);
     let out = CheckpointOut {
@@ -217,7 +217,7 @@ fn write_checkpoint(
     };
     let bytes = serde_json::to_vec(&out).map_err(|e| CollisionError::io(&path, e.into()))?;
     jkr_contact::io::write_atomically(&path, &bytes)?;
-    Ok(())
+    Ok(bytes.len())
 }
 
 impl CollisionRun {
@@ -276,10 +276,16 @@ impl CollisionRun {
             let Some(trigger) = clock.poll(step) else {
                 return Ok(());
             };
+            let t = Instant::now();
             let (engine, ledger0) = d.snapshot().ok_or_else(|| {
                 CollisionError::Engine("these dynamics cannot be checkpointed".into())
             })?;
-            write_checkpoint(dir, &identity, &make(), ledger0, &engine)?;
+            let bytes = write_checkpoint(dir, &identity, &make(), ledger0, &engine)?;
+            log(&format!(
+                "collision-sim: checkpoint at step {step}: {:.1} MB in {:.2} s",
+                bytes as f64 / 1e6,
+                t.elapsed().as_secs_f64()
+            ));
             match trigger {
                 Trigger::Interval => Ok(()),
                 Trigger::Signal(sig) => Err(CollisionError::Interrupted {
