@@ -36,6 +36,9 @@ pub struct CheckpointOptions {
     pub every_steps: Option<u64>,
     /// Start afresh even if the folder holds a checkpoint (it is replaced by the new run's).
     pub force: bool,
+    /// Tests: at the first sample at or after this step, write a checkpoint and stop as a
+    /// signal would ([`CollisionError::Interrupted`] with signal number 0).
+    pub interrupt_at_step: Option<u64>,
 }
 
 impl Default for CheckpointOptions {
@@ -44,6 +47,7 @@ impl Default for CheckpointOptions {
             every_s: jkr_contact::checkpoint::DEFAULT_CHECKPOINT_EVERY_S,
             every_steps: None,
             force: false,
+            interrupt_at_step: None,
         }
     }
 }
@@ -273,8 +277,11 @@ impl CollisionRun {
             None => (self.fresh_dynamics()?, None),
         };
         let mut hook = |step: u64, d: &EngineDynamics, make: &dyn Fn() -> LoopState| {
-            let Some(trigger) = clock.poll(step) else {
-                return Ok(());
+            let stop_here = opts.interrupt_at_step.is_some_and(|s| step >= s);
+            let trigger = match clock.poll(step) {
+                Some(t) => t,
+                None if stop_here => Trigger::Signal(0),
+                None => return Ok(()),
             };
             let t = Instant::now();
             let (engine, ledger0) = d.snapshot().ok_or_else(|| {
@@ -286,15 +293,20 @@ impl CollisionRun {
                 bytes as f64 / 1e6,
                 t.elapsed().as_secs_f64()
             ));
-            match trigger {
-                Trigger::Interval => Ok(()),
-                Trigger::Signal(sig) => Err(CollisionError::Interrupted {
-                    signal: signal_name(sig),
-                    signal_number: sig,
-                    step,
-                    path: path.clone(),
-                }),
-            }
+            let signal = match trigger {
+                Trigger::Signal(sig) => sig,
+                Trigger::Interval if stop_here => 0,
+                Trigger::Interval => return Ok(()),
+            };
+            Err(CollisionError::Interrupted {
+                signal: match signal {
+                    0 => "interrupt_at_step".into(),
+                    sig => signal_name(sig),
+                },
+                signal_number: signal,
+                step,
+                path: path.clone(),
+            })
         };
         self.run_from(dynamics, progress, t0, start, &mut hook)
     }

@@ -242,6 +242,7 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
         every_s: args.checkpoint_every_s,
         every_steps: args.checkpoint_every_steps,
         force: args.force,
+        interrupt_at_step: None,
     };
     let out = run.run_checkpointed(&out_dir, &checkpoints, |p| reporter.update(p), log);
     reporter.finish();

@@ -173,6 +173,11 @@ impl Store {
     pub fn point_dir(&self, id: &str) -> PathBuf {
         self.root.join("points").join(id)
     }
+    /// The checkpoint folder of a point in flight (`checkpoints/<id>`): outside `points/`, never
+    /// sealed or checked, removed when the point is published.
+    pub fn checkpoint_dir(&self, id: &str) -> PathBuf {
+        self.root.join("checkpoints").join(id)
+    }
     /// `results/`.
     pub fn results_dir(&self) -> PathBuf {
         self.root.join("results")

@@ -46,6 +46,7 @@ impl Runner<'_> {
         let pebble = self.store.pebble_dir(&p.pebble.id()).join("aggregate.json");
         let staging =
             Staging::begin(&self.store.point_dir(&id), &self.tag).map_err(|e| e.to_string())?;
+        let checkpoints = self.store.checkpoint_dir(&id);
         let out = self
             .stages
             .collide(
@@ -54,6 +55,7 @@ impl Runner<'_> {
                 p.seed,
                 &self.cfg.collision,
                 &staging.tmp,
+                &checkpoints,
             )
             .map_err(|e| e.to_string())?;
         records::write_connections(&staging.tmp.join(SERIES_FILE), &out.connections)
@@ -75,6 +77,10 @@ impl Runner<'_> {
         };
         store::write_json(&staging.tmp.join("result.json"), &res).map_err(|e| e.to_string())?;
         staging.commit().map_err(|e| e.to_string())?;
+        // The point is published: its checkpoint (a restart file, never a result) goes.
+        if checkpoints.exists() {
+            std::fs::remove_dir_all(&checkpoints).map_err(|e| e.to_string())?;
+        }
         Ok(res)
     }
 }

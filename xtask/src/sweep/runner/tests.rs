@@ -76,6 +76,7 @@ impl Stages for Fake {
         seed: u64,
         _: &CollisionConfig,
         _: &Path,
+        _: &Path,
     ) -> Result<CollisionOutput, StageError> {
         self.collisions.fetch_add(1, Ordering::SeqCst);
         if *self.fail_v0.lock().unwrap() == Some(v0) {

@@ -36,6 +36,70 @@ fn info_of(agg: &aggregate_gen::Aggregate, wall_s: f64, monomer_steps: f64) -> P
     }
 }
 
+/// collision-sim's parameters of a sweep point: the defaults with the config's overrides.
+fn collision_params(
+    v0_cm_s: f64,
+    seed: u64,
+    cfg: &CollisionConfig,
+) -> collision_sim::CollisionParams {
+    let mut p = collision_sim::CollisionParams::new(v0_cm_s);
+    p.seed = seed;
+    p.k_n = cfg.k_n;
+    p.dt_over_tc = cfg.dt_over_tc;
+    if let Some(g) = cfg.gap_over_r0 {
+        p.gap_over_r0 = g;
+    }
+    p.stop.max_steps = cfg.max_steps;
+    if let Some(x) = cfg.check_every_tc {
+        p.stop.check_every_tc = x;
+    }
+    if let Some(x) = cfg.settle_window_tc {
+        p.stop.settle_window_tc = x;
+    }
+    if let Some(x) = cfg.settle_v_rel_frac {
+        p.stop.settle_v_rel_frac = x;
+    }
+    if let Some(x) = cfg.contact_change_tol {
+        p.stop.contact_change_tol = x as usize;
+    }
+    if let Some(x) = cfg.separation_window_tc {
+        p.stop.separation_window_tc = x;
+    }
+    p
+}
+
+/// The sweep's record of a finished collision.
+fn collision_output(out: &collision_sim::CollisionOutput) -> CollisionOutput {
+    let r = &out.result;
+    let m = &r.measurements;
+    let monomers: usize = r.inputs.monomers_per_pebble.iter().sum();
+    CollisionOutput {
+        measure: CollisionMeasure {
+            outcome: r.outcome.to_string(),
+            a_cm: m.a_cm,
+            r_p_cm: m.r_p_cm,
+            a_over_rp: m.a_over_rp,
+            a_over_rp_err: m.a_over_rp_err.unwrap_or(0.0),
+            n_con: m.n_con as u64,
+            n_con_norm: m.n_con_norm,
+            monomers,
+            steps: r.steps,
+            momentum_error: r.momentum_error,
+            energy_error: r.energy_error,
+        },
+        connections: out
+            .connections
+            .iter()
+            .map(|c| ConnectionSample {
+                step: c.step,
+                connections: c.n_connections as u64,
+            })
+            .collect(),
+        wall_s: r.wall_s,
+        code_version: r.code_version.clone(),
+    }
+}
+
 /// aggregate-gen's relaxation defaults with the config's overrides.
 fn relax_params(cfg: &PebbleConfig) -> aggregate_gen::RelaxParams {
     let mut r = aggregate_gen::RelaxParams::default();
@@ -170,38 +234,28 @@ impl Stages for CrateStages {
         seed: u64,
         cfg: &CollisionConfig,
         out_dir: &Path,
+        checkpoint_dir: &Path,
     ) -> Result<CollisionOutput, StageError> {
-        use collision_sim::{CollisionParams, CollisionRun, OutputOptions};
+        use collision_sim::{CheckpointOptions, CollisionError, CollisionRun, OutputOptions};
         let fail = |e: collision_sim::CollisionError| StageError::failed("collide", e);
         let agg = read_aggregate("collide", pebble)?;
-        let mut p = CollisionParams::new(v0_cm_s);
-        p.seed = seed;
-        p.k_n = cfg.k_n;
-        p.dt_over_tc = cfg.dt_over_tc;
-        if let Some(g) = cfg.gap_over_r0 {
-            p.gap_over_r0 = g;
+        let p = collision_params(v0_cm_s, seed, cfg);
+        let run = |opts: &CheckpointOptions| {
+            CollisionRun::new(&agg, p.clone())?
+                .with_pebble_files(vec![pebble.display().to_string()])
+                .run_checkpointed(checkpoint_dir, opts, |_| {}, |line| eprintln!("{line}"))
+        };
+        let opts = CheckpointOptions::default();
+        let out = match run(&opts) {
+            // A checkpoint of another collision (the pebble or the config changed since):
+            // start afresh, replacing it.
+            Err(CollisionError::Resume { .. }) => run(&CheckpointOptions {
+                force: true,
+                ..opts
+            }),
+            r => r,
         }
-        p.stop.max_steps = cfg.max_steps;
-        if let Some(x) = cfg.check_every_tc {
-            p.stop.check_every_tc = x;
-        }
-        if let Some(x) = cfg.settle_window_tc {
-            p.stop.settle_window_tc = x;
-        }
-        if let Some(x) = cfg.settle_v_rel_frac {
-            p.stop.settle_v_rel_frac = x;
-        }
-        if let Some(x) = cfg.contact_change_tol {
-            p.stop.contact_change_tol = x as usize;
-        }
-        if let Some(x) = cfg.separation_window_tc {
-            p.stop.separation_window_tc = x;
-        }
-        let out = CollisionRun::new(&agg, p)
-            .map_err(fail)?
-            .with_pebble_files(vec![pebble.display().to_string()])
-            .run(|_| {})
-            .map_err(fail)?;
+        .map_err(fail)?;
         // collision-sim's own files (summary.json, connections.csv, contact points, Fig. 3)
         // go into the point's folder too; VTK snapshots are left out to keep sweeps small.
         collision_sim::write_outputs(
@@ -214,34 +268,7 @@ impl Stages for CrateStages {
             },
         )
         .map_err(fail)?;
-        let r = &out.result;
-        let m = &r.measurements;
-        let monomers: usize = r.inputs.monomers_per_pebble.iter().sum();
-        Ok(CollisionOutput {
-            measure: CollisionMeasure {
-                outcome: r.outcome.to_string(),
-                a_cm: m.a_cm,
-                r_p_cm: m.r_p_cm,
-                a_over_rp: m.a_over_rp,
-                a_over_rp_err: m.a_over_rp_err.unwrap_or(0.0),
-                n_con: m.n_con as u64,
-                n_con_norm: m.n_con_norm,
-                monomers,
-                steps: r.steps,
-                momentum_error: r.momentum_error,
-                energy_error: r.energy_error,
-            },
-            connections: out
-                .connections
-                .iter()
-                .map(|c| ConnectionSample {
-                    step: c.step,
-                    connections: c.n_connections as u64,
-                })
-                .collect(),
-            wall_s: r.wall_s,
-            code_version: r.code_version.clone(),
-        })
+        Ok(collision_output(&out))
     }
 
     fn fit(
@@ -343,5 +370,87 @@ impl Stages for CrateStages {
             .and_then(|r| r.run(|_| {}))
             .map_err(|e| StageError::failed("engine speed", e))?;
         Ok(out.result.monomer_steps_per_s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use collision_sim::{CheckpointOptions, CollisionError, CollisionRun};
+
+    fn config() -> CollisionConfig {
+        CollisionConfig {
+            dt_over_tc: 0.05,
+            k_n: 0.0,
+            orientations: 1,
+            max_steps: 1500,
+            gap_over_r0: None,
+            check_every_tc: None,
+            settle_window_tc: None,
+            settle_v_rel_frac: None,
+            contact_change_tol: None,
+            separation_window_tc: None,
+        }
+    }
+
+    /// A point stopped at a checkpoint (what a killed sweep leaves in `checkpoints/<id>`)
+    /// resumes from it: measurements, connection series and collision-sim's CSVs equal those
+    /// of a lone uninterrupted run, and the wall time recorded in the checkpoint is carried
+    /// over (so it did resume). A checkpoint of another collision is replaced, not an error.
+    #[test]
+    fn collide_resumes_a_point_from_its_checkpoint() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let state = jkr_contact::synthetic::lattice_pebble(7.0, 0.5, 2);
+        let agg = aggregate_gen::Aggregate::from_state(Material::ice(), state, None);
+        let pebble = d.join(AGGREGATE_FILE);
+        agg.write(&pebble).unwrap();
+        let cfg = config();
+        for sub in ["a", "b", "c"] {
+            std::fs::create_dir_all(d.join(sub)).unwrap();
+        }
+        let lone = CrateStages
+            .collide(&pebble, 600.0, 3, &cfg, &d.join("a"), &d.join("ck-a"))
+            .unwrap();
+
+        let ck = d.join("ck-b");
+        let e = CollisionRun::new(&agg, collision_params(600.0, 3, &cfg))
+            .unwrap()
+            .with_pebble_files(vec![pebble.display().to_string()])
+            .run_checkpointed(
+                &ck,
+                &CheckpointOptions {
+                    interrupt_at_step: Some(700),
+                    ..CheckpointOptions::default()
+                },
+                |_| {},
+                |_| {},
+            )
+            .unwrap_err();
+        assert!(matches!(e, CollisionError::Interrupted { .. }), "{e}");
+        let path = collision_sim::checkpoint_path(&ck);
+        let mut v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        v["run"]["wall_s"] = 1000.0.into();
+        std::fs::write(&path, serde_json::to_vec(&v).unwrap()).unwrap();
+        let resumed = CrateStages
+            .collide(&pebble, 600.0, 3, &cfg, &d.join("b"), &ck)
+            .unwrap();
+        assert_eq!(resumed.measure, lone.measure);
+        assert_eq!(resumed.connections, lone.connections);
+        assert!(resumed.wall_s >= 1000.0 && lone.wall_s < 1000.0);
+        for f in ["connections.csv", "contact_points.csv"] {
+            let a = std::fs::read(d.join("a").join(f)).unwrap();
+            assert!(
+                a == std::fs::read(d.join("b").join(f)).unwrap(),
+                "{f} differs"
+            );
+        }
+
+        // The same checkpoint for another seed: refused by collision-sim, so started afresh.
+        let other = CrateStages
+            .collide(&pebble, 600.0, 4, &cfg, &d.join("c"), &ck)
+            .unwrap();
+        assert!(other.wall_s < 1000.0);
     }
 }

@@ -42,6 +42,8 @@ pub trait Stages: Sync {
     ) -> Result<PebbleInfo, StageError>;
 
     /// Collides two copies of `pebble` at `v0_cm_s`; may write its own files into `out_dir`.
+    /// Checkpoints go to `checkpoint_dir` (outside the published folders), and a checkpoint
+    /// of the same collision found there is resumed (docs/sweep.md "Resume").
     fn collide(
         &self,
         pebble: &Path,
@@ -49,6 +51,7 @@ pub trait Stages: Sync {
         seed: u64,
         cfg: &CollisionConfig,
         out_dir: &Path,
+        checkpoint_dir: &Path,
     ) -> Result<CollisionOutput, StageError>;
 
     /// Fits one constant over `data` within `range`; the C_con fit evaluates phi_e at
