@@ -4,6 +4,8 @@
 use glam::DVec3;
 
 use crate::error::Result;
+use jkr_contact::engine::EngineSnapshot;
+use jkr_contact::EnergyLedger;
 
 /// What the run driver needs from the particle dynamics (`docs/collisions.md`).
 pub(crate) trait Dynamics {
@@ -22,6 +24,11 @@ pub(crate) trait Dynamics {
     /// The ledgers at the start and now, for the energy budget (`budget.rs`); `None` for
     /// dynamics without one.
     fn ledgers(&self) -> Option<(jkr_contact::EnergyLedger, jkr_contact::EnergyLedger)> {
+        None
+    }
+    /// The exact state and the initial ledger for a checkpoint; `None` for dynamics that
+    /// cannot be checkpointed (test doubles).
+    fn snapshot(&self) -> Option<(EngineSnapshot, EnergyLedger)> {
         None
     }
 }

@@ -11,6 +11,7 @@
 //! * [`output`] and [`plot`]: summary.json, connections.csv, VTK snapshots and the Fig. 3 SVG;
 //! * [`movie`] and [`strip`]: the ParaView movie (`--vtk-every-tc`) and the PNG preview strip;
 //! * [`budget`]: where the impact energy went, from the energy ledger (summary.json).
+//! * checkpoints in the run folder and resuming from them ([`CollisionRun::run_checkpointed`]).
 //!
 //! CGS units throughout, the unit in every name.
 //!
@@ -23,6 +24,7 @@
 //! ```
 
 pub mod budget;
+mod checkpoint;
 mod dynamics;
 mod engine;
 mod error;
@@ -38,6 +40,10 @@ pub mod stopping;
 pub mod strip;
 
 pub use budget::EnergyBudget;
+pub use checkpoint::{
+    checkpoint_path, remove_checkpoint, CheckpointOptions, CHECKPOINT_FILE,
+    CHECKPOINT_FORMAT_VERSION,
+};
 pub use error::{CollisionError, Result};
 pub use measure::{ContactPoint, Measurements};
 pub use movie::MovieOptions;
