@@ -31,6 +31,7 @@ pub mod engine;
 pub mod io;
 pub mod jkr;
 mod ledger;
+pub mod limits;
 mod material;
 pub mod pair;
 pub mod stdout;

@@ -158,7 +158,9 @@ impl Material {
     /// Every derived constant of this material (validates first).
     pub fn constants(&self) -> Result<MaterialConstants, MaterialError> {
         self.validate()?;
-        Ok(MaterialConstants::derive(self))
+        let c = MaterialConstants::derive(self);
+        c.check_finite()?;
+        Ok(c)
     }
 
     /// Monomer mass m0 = (4/3) pi r0^3 rho0 (g).
@@ -232,6 +234,48 @@ pub struct MaterialConstants {
 }
 
 impl MaterialConstants {
+    /// Every derived constant finite and > 0: finite but extreme inputs (r0 = 1e300 cm) can
+    /// overflow to inf or underflow to 0, which would reach the JSON outputs as `null`.
+    fn check_finite(&self) -> Result<(), MaterialError> {
+        let all = [
+            ("r_reduced_cm", self.r_reduced_cm),
+            ("e_star_dyn_cm2", self.e_star_dyn_cm2),
+            ("g_shear_dyn_cm2", self.g_shear_dyn_cm2),
+            ("g_star_dyn_cm2", self.g_star_dyn_cm2),
+            ("a0_cm", self.a0_cm),
+            ("f_c_dyn", self.f_c_dyn),
+            ("delta_c_cm", self.delta_c_cm),
+            ("delta_0_cm", self.delta_0_cm),
+            ("k_normal_dyn_cm", self.k_normal_dyn_cm),
+            ("k_s_dyn_cm", self.k_s_dyn_cm),
+            ("k_r_dyn_cm", self.k_r_dyn_cm),
+            ("k_t_erg", self.k_t_erg),
+            ("xi_s_crit_cm", self.xi_s_crit_cm),
+            ("e_roll_erg", self.e_roll_erg),
+            ("e_break_erg", self.e_break_erg),
+            ("e_cycle_erg", self.e_cycle_erg),
+            ("v_stick_cm_s", self.v_stick_cm_s),
+            ("t_c_s", self.t_c_s),
+            ("m0_g", self.m0_g),
+            ("i0_g_cm2", self.i0_g_cm2),
+            (
+                "rolling_torque_crit_dyn_cm",
+                self.rolling_torque_crit_dyn_cm,
+            ),
+        ];
+        for (name, value) in all {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(MaterialError::OutOfRange {
+                    name,
+                    value,
+                    allowed: "a finite value > 0 (derived constant; the material's inputs are \
+                              too extreme for f64)",
+                });
+            }
+        }
+        Ok(())
+    }
+
     fn derive(m: &Material) -> Self {
         let r0 = m.r0_cm;
         let nu = m.poisson_ratio;

@@ -99,6 +99,7 @@ pub fn run_pair_collision(
 ) -> Result<PairCollisionResult, EngineError> {
     check(&params)?;
     let c = material.constants()?;
+    crate::limits::check_relative_speed("v_rel_cm_s", params.v_rel_cm_s, &c, params.dt_over_tc)?;
     let config = EngineConfig {
         dt_s: params.dt_over_tc * c.t_c_s,
         k_n: params.k_n,

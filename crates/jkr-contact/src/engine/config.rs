@@ -129,6 +129,9 @@ pub enum EngineError {
         /// Requested coefficient.
         k_n: f64,
     },
+    /// A parameter beyond its physically derived limit (docs/physics.md §2.1).
+    #[error(transparent)]
+    Limit(#[from] crate::limits::LimitError),
     /// Arrays of different lengths.
     #[error("{what} has {len} entries, expected {expected} (one per monomer)")]
     LengthMismatch {

@@ -42,7 +42,7 @@ impl Engine {
                 max_s: max_dt,
             });
         }
-        check_k_n(config.k_n)?;
+        check_k_n(config.k_n, config.dt_s / c.t_c_s)?;
         let n = positions.len();
         for (what, v) in [
             ("velocities", &velocities),
@@ -302,7 +302,7 @@ impl Engine {
 
     /// Sets the damping coefficient k_n (>= 0, finite).
     pub fn set_k_n(&mut self, k_n: f64) -> Result<(), EngineError> {
-        check_k_n(k_n)?;
+        check_k_n(k_n, self.config.dt_s / self.c.t_c_s)?;
         self.config.k_n = k_n;
         self.damping_g_s = pair::damping_coefficient_g_s(&self.c, k_n);
         if self.damping_g_s == 0.0 {
@@ -313,9 +313,11 @@ impl Engine {
     }
 }
 
-fn check_k_n(k_n: f64) -> Result<(), EngineError> {
+/// k_n finite, >= 0 and within the damped integrator's stability limit (crate::limits).
+fn check_k_n(k_n: f64, dt_over_tc: f64) -> Result<(), EngineError> {
     if !(k_n.is_finite() && k_n >= 0.0) {
         return Err(EngineError::DampingCoefficient { k_n });
     }
+    crate::limits::check_damping(k_n, dt_over_tc)?;
     Ok(())
 }
