@@ -65,6 +65,7 @@ pub fn carve_with_progress(
     agg.validate()?;
     if let Some(r) = &params.relax {
         r.validate()?;
+        crate::sim::check_input_speeds(agg, r.dt_over_tc)?;
     }
     let Some(_) = agg.box_side_cm else {
         return Err(AggregateError::invalid(

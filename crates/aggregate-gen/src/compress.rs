@@ -136,6 +136,7 @@ impl CompressParams {
             ));
         }
         check_dt(self.dt_over_tc)?;
+        jkr_contact::limits::check_damping(self.k_n, self.dt_over_tc)?;
         let f = self.initial_box_over_diameter;
         if !(f.is_finite() && f > 0.0) {
             return Err(AggregateError::bad_parameter(
@@ -343,6 +344,7 @@ pub fn compress_with_progress(
     params.validate()?;
     agg.validate()?;
     check_continuation(agg, params)?;
+    crate::sim::check_input_speeds(agg, params.dt_over_tc)?;
     if agg.monomers() < 2 {
         return Err(AggregateError::invalid(
             "compression needs at least 2 monomers",

@@ -66,6 +66,9 @@ pub enum AggregateError {
     /// The material is invalid or unknown.
     #[error(transparent)]
     Material(#[from] MaterialError),
+    /// A parameter or input speed beyond its physically derived limit (docs/physics.md §2.1).
+    #[error(transparent)]
+    Limit(#[from] jkr_contact::limits::LimitError),
     /// The particle engine refused the state or failed.
     #[error("engine: {0}")]
     Engine(String),

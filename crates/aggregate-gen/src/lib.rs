@@ -48,8 +48,8 @@ pub use lammps::{lammps_data_string, read_lammps_data, write_lammps_data, Import
 pub use order::MonomerOrder;
 pub use progress::{NoProgress, Progress};
 pub use sim::{
-    relax, relax_with_progress, RelaxParams, RelaxReport, DEFAULT_KINETIC_TOLERANCE,
-    PREPARATION_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
+    internal_kinetic_energy_erg, relax, relax_with_progress, RelaxParams, RelaxReport,
+    DEFAULT_KINETIC_TOLERANCE, PREPARATION_DT_OVER_TC, PREPARATION_K_N, SEGMENT_STEPS,
 };
 pub use vtk::{vtp_string, write_vtp};
 pub use xyz::{read_xyz, LengthUnit};

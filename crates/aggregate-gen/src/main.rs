@@ -50,6 +50,9 @@ enum Command {
     Compress(CompressArgs),
     /// Carve the sphere inscribed in the periodic cell (or in the 2x2x2 tiling), relax, clean.
     Carve(CarveArgs),
+    /// Damped relaxation to rest (k_n = 0.1, as after carving): e.g. a bare BCCA, whose
+    /// contacts sit at zero overlap, before it collides (docs/user-guide.md).
+    Relax(RelaxArgs),
     /// Structure summary (monomers, contacts, coordination, radii, filling factor, D_f).
     Info {
         /// Aggregate file.
@@ -153,6 +156,22 @@ struct CarveArgs {
     /// Relaxation criterion: internal E_kin per monomer below this many E_roll.
     #[arg(long, default_value_t = aggregate_gen::DEFAULT_KINETIC_TOLERANCE)]
     relax_tolerance: f64,
+}
+
+#[derive(Debug, Args)]
+struct RelaxArgs {
+    /// Input aggregate (open or periodic).
+    #[arg(long)]
+    input: PathBuf,
+    /// Output aggregate file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Stop when the internal E_kin per monomer is below this many E_roll.
+    #[arg(long, default_value_t = aggregate_gen::DEFAULT_KINETIC_TOLERANCE)]
+    tolerance: f64,
+    /// Step cap of the relaxation.
+    #[arg(long, default_value_t = RelaxParams::default().max_steps)]
+    max_steps: u64,
 }
 
 #[derive(Debug, Args)]
@@ -287,6 +306,7 @@ fn run(cli: Cli) -> Result<(), AggregateError> {
         }
         Command::Compress(args) => compress_cmd(args, &mut progress)?,
         Command::Carve(args) => carve_cmd(args, &mut progress)?,
+        Command::Relax(args) => relax_cmd(args, &mut progress)?,
         Command::Info { input, json } => {
             let info = Aggregate::read(&input)?.info();
             if json {
@@ -371,6 +391,27 @@ fn compress_cmd(args: CompressArgs, progress: &mut CliProgress) -> Result<(), Ag
         eprintln!(
             "aggregate-gen: warning: relaxation stopped at {} steps with E_kin/(N E_roll) = {:.3e}",
             r.steps, r.kinetic_per_monomer_e_roll
+        );
+    }
+    Ok(())
+}
+
+fn relax_cmd(args: RelaxArgs, progress: &mut CliProgress) -> Result<(), AggregateError> {
+    let input = Aggregate::read(&args.input)?;
+    let defaults = RelaxParams::default();
+    let params = RelaxParams {
+        kinetic_tolerance: args.tolerance,
+        max_steps: args.max_steps,
+        min_steps: defaults.min_steps.min(args.max_steps),
+        ..defaults
+    };
+    let (out, report) = aggregate_gen::relax_with_progress(&input, &params, progress)?;
+    out.write(&args.out)?;
+    if !report.converged {
+        eprintln!(
+            "aggregate-gen: warning: relaxation stopped at {} steps with E_kin/(N E_roll) = {:.3e} \
+             (tolerance {}); raise --max-steps",
+            report.steps, report.kinetic_per_monomer_e_roll, args.tolerance
         );
     }
     Ok(())

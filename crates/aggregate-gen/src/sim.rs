@@ -61,7 +61,7 @@ pub(crate) fn store_state(agg: &mut Aggregate, engine: &Engine) {
 /// Neither is damped by the normal damping (it acts on the relative normal velocity only, and
 /// a rigid motion has none), and neither can restructure anything, so the relaxation
 /// criterion must not wait for them. Sums in index order (deterministic).
-pub(crate) fn internal_kinetic_energy_erg(agg: &Aggregate, c: &MaterialConstants) -> f64 {
+pub fn internal_kinetic_energy_erg(agg: &Aggregate, c: &MaterialConstants) -> f64 {
     let n = agg.monomers();
     if n == 0 {
         return 0.0;
@@ -197,6 +197,7 @@ impl RelaxParams {
             ));
         }
         check_dt(self.dt_over_tc)?;
+        jkr_contact::limits::check_damping(self.k_n, self.dt_over_tc)?;
         if !(self.kinetic_tolerance.is_finite() && self.kinetic_tolerance > 0.0) {
             return Err(AggregateError::bad_parameter(
                 "kinetic_tolerance",
@@ -263,12 +264,21 @@ pub fn relax_with_progress(
 ) -> Result<(Aggregate, RelaxReport)> {
     params.validate()?;
     agg.validate()?;
+    check_input_speeds(agg, params.dt_over_tc)?;
     let mut out = agg.clone();
     let report = relax_in_place(&mut out, params, progress)?;
     let mut p = BTreeMap::new();
     record_relaxation(&mut p, "", Some((params, &report)));
     out.push_provenance("relax", p);
     Ok((out, report))
+}
+
+/// The monomer speeds of an input state within the per-step limit at `dt_over_tc`
+/// (`jkr_contact::limits::check_state_speeds`, docs/physics.md §2.1).
+pub(crate) fn check_input_speeds(agg: &Aggregate, dt_over_tc: f64) -> Result<()> {
+    let c = agg.material.constants()?;
+    jkr_contact::limits::check_state_speeds(&agg.state.velocities_cm_s, &c, dt_over_tc)?;
+    Ok(())
 }
 
 /// Records a relaxation (its parameters and outcome) in a provenance map, keys prefixed by
