@@ -15,6 +15,9 @@ pub enum CollisionError {
         /// The allowed range, in words, limits as numbers.
         allowed: String,
     },
+    /// A parameter or speed beyond its physically derived limit (docs/physics.md §2.1).
+    #[error(transparent)]
+    Limit(#[from] jkr_contact::limits::LimitError),
     /// The input pebble cannot be used (not one body, periodic contacts, invalid file content).
     #[error("bad pebble {0}")]
     BadPebble(String),
@@ -44,6 +47,14 @@ pub enum CollisionError {
         step: u64,
         /// What became non-finite.
         what: &'static str,
+    },
+    /// A run guard failed (crate::guards); the outputs were written, marked `valid: false`.
+    #[error("the run is not valid: {reason}; its files are kept in {} (summary.json: \"valid\": false)", dir.display())]
+    Invalid {
+        /// The run's folder.
+        dir: PathBuf,
+        /// Why.
+        reason: String,
     },
     /// The output folder already holds a finished run.
     #[error("{0} already holds a finished run (summary.json); use --force to overwrite")]

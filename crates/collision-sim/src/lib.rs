@@ -23,6 +23,7 @@
 mod dynamics;
 mod engine;
 mod error;
+pub mod guards;
 pub mod measure;
 pub mod outcome;
 pub mod output;

@@ -146,6 +146,10 @@ struct RunArgs {
     /// beside the benchmark aggregate in one process) and exit without running the collision.
     #[arg(long, value_name = "FILE")]
     write_scene: Option<PathBuf>,
+    /// Run even when the pebbles are far from rest (e.g. a bare BCCA, contacts at zero
+    /// overlap): the summary warns with the energy they release. Better: `aggregate-gen relax`.
+    #[arg(long)]
+    allow_unrelaxed: bool,
 }
 
 fn main() -> ExitCode {
@@ -187,6 +191,7 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
             max_steps: args.max_steps,
         },
         snapshots: args.vtk,
+        allow_unrelaxed: args.allow_unrelaxed,
     };
     // Bad parameters fail before any file is read.
     params.validate()?;
@@ -207,10 +212,13 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
                 })?;
                 jkr_contact::out!("{text}");
             }
-            return Ok(());
+            return stored_validity(&summary, &out_dir);
         }
     }
     let run = collision_run(args, params)?;
+    if let Some(w) = run.initial_warning() {
+        log(&format!("warning: {w}"));
+    }
     let n = run.scene().state.positions_cm.len();
     log(&format!(
         "collision-sim: {} monomers, v0 = {} cm/s, dt = {:.3e} s, seed {}, {} rayon threads -> {}",
@@ -251,6 +259,32 @@ fn run(args: &RunArgs) -> Result<(), CollisionError> {
             source: e.into(),
         })?;
         jkr_contact::outln!("{text}");
+    }
+    match &r.invalid_reason {
+        Some(reason) => Err(CollisionError::Invalid {
+            dir: out_dir,
+            reason: reason.clone(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A skipped folder's stored run: an invalid one (summary.json `"valid": false`) fails again.
+fn stored_validity(summary: &std::path::Path, dir: &std::path::Path) -> Result<(), CollisionError> {
+    let text = std::fs::read_to_string(summary).map_err(|e| CollisionError::Io {
+        path: summary.to_path_buf(),
+        source: e,
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    if v.get("valid") == Some(&serde_json::Value::Bool(false)) {
+        let reason = v["invalid_reason"]
+            .as_str()
+            .unwrap_or("unknown")
+            .to_string();
+        return Err(CollisionError::Invalid {
+            dir: dir.to_path_buf(),
+            reason,
+        });
     }
     Ok(())
 }

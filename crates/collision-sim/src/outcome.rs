@@ -18,6 +18,13 @@ pub enum Outcome {
     /// Anything else: the largest fragment holds at most half of all monomers and the pebbles
     /// did not come apart as two bodies.
     Fragment,
+    /// No cross contact formed at any sample, and the pebbles now recede (they missed or
+    /// passed through each other): not a collision (crate::guards).
+    #[serde(rename = "no_contact")]
+    NoContact,
+    /// The step cap came before the pebbles touched: not a collision (crate::guards).
+    #[serde(rename = "step_cap_before_contact")]
+    StepCapBeforeContact,
 }
 
 impl std::fmt::Display for Outcome {
@@ -26,6 +33,8 @@ impl std::fmt::Display for Outcome {
             Outcome::Stick => "stick",
             Outcome::Bounce => "bounce",
             Outcome::Fragment => "fragment",
+            Outcome::NoContact => "no_contact",
+            Outcome::StepCapBeforeContact => "step_cap_before_contact",
         })
     }
 }

@@ -35,6 +35,9 @@ pub struct CollisionParams {
     pub stop: StopRule,
     /// Keep position snapshots (first, maximum compression, last) for VTK output.
     pub snapshots: bool,
+    /// Run even when the pebbles are far from rest (crate::guards); the summary warns.
+    #[serde(default)]
+    pub allow_unrelaxed: bool,
 }
 
 impl CollisionParams {
@@ -49,6 +52,7 @@ impl CollisionParams {
             gap_over_r0: 0.05,
             stop: StopRule::default(),
             snapshots: false,
+            allow_unrelaxed: false,
         }
     }
 
@@ -75,6 +79,7 @@ impl CollisionParams {
                 &format!("in (0, {max_dt}] (the engine's stability limit)"),
             );
         }
+        jkr_contact::limits::check_damping(self.k_n, self.dt_over_tc)?;
         if !(self.gap_over_r0.is_finite() && self.gap_over_r0 > 0.0 && self.gap_over_r0 < 2.0) {
             return bad("gap_over_r0", self.gap_over_r0, "in (0, 2)");
         }
@@ -217,6 +222,22 @@ pub struct CollisionResult {
     pub state_fingerprint: String,
     /// The inputs.
     pub inputs: RunInputs,
+    /// False when a run guard failed (crate::guards): the numbers are not a measurement.
+    #[serde(default = "yes")]
+    pub valid: bool,
+    /// Why the run is not valid (`null` when it is).
+    #[serde(default)]
+    pub invalid_reason: Option<String>,
+    /// Warnings (e.g. a starting state not at rest).
+    #[serde(default)]
+    pub warnings: Vec<String>,
+    /// How far the starting pebbles were from rest.
+    #[serde(default)]
+    pub initial_state: Option<crate::guards::InitialState>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// A finished run: the summary plus the data the other output files need.
@@ -244,6 +265,7 @@ pub struct CollisionRun {
     constants: MaterialConstants,
     r_p_cm: f64,
     pebble_files: Vec<String>,
+    initial_state: crate::guards::InitialState,
 }
 
 /// The code version recorded in every summary.
@@ -267,6 +289,18 @@ impl CollisionRun {
         check_pebble(a, "A")?;
         check_pebble(b, "B")?;
         let constants = a.material.constants()?;
+        let dt = params.dt_over_tc;
+        jkr_contact::limits::check_relative_speed("v0_cm_s", params.v0_cm_s, &constants, dt)?;
+        for p in [a, b] {
+            jkr_contact::limits::check_state_speeds(&p.state.velocities_cm_s, &constants, dt)?;
+        }
+        let initial_state = crate::guards::check_initial_state(
+            a,
+            b,
+            &constants,
+            params.v0_cm_s,
+            params.allow_unrelaxed,
+        )?;
         let mut rng = Pcg64::new(params.seed as u128, 0x0c01_115e);
         let rotation = random_rotation(&mut rng);
         let gap_cm = params.gap_over_r0 * constants.r0_cm;
@@ -278,6 +312,7 @@ impl CollisionRun {
             constants,
             r_p_cm,
             pebble_files: Vec::new(),
+            initial_state,
         })
     }
 
@@ -285,6 +320,11 @@ impl CollisionRun {
     pub fn with_pebble_files(mut self, files: Vec<String>) -> Self {
         self.pebble_files = files;
         self
+    }
+
+    /// The warning about a starting state not at rest, if any (crate::guards).
+    pub fn initial_warning(&self) -> Option<String> {
+        self.initial_state.warning()
     }
 
     /// The prepared scene.
@@ -421,12 +461,26 @@ impl CollisionRun {
         let pos = dyn_.positions_cm().to_vec();
         let points = contact_points(&pos, &labels, &pairs);
         let measurements = Measurements::from_points(&points, self.r_p_cm, self.constants.r0_cm);
-        let outcome_detail = classify(&labels, &pairs);
+        let mut outcome_detail = classify(&labels, &pairs);
+        if !stopper.touched() {
+            // No evidence of a collision (crate::guards): never a bounce or a stick.
+            let receding = series.last().is_some_and(|s| s.v_sep_cm_s > 0.0);
+            outcome_detail.outcome = if receding {
+                crate::outcome::Outcome::NoContact
+            } else {
+                crate::outcome::Outcome::StepCapBeforeContact
+            };
+        }
         let r_p_final = [pebble_radius_cm(&pos[..n_a]), pebble_radius_cm(&pos[n_a..])];
         if self.params.snapshots {
             snaps.last = Some((step, pos.clone()));
         }
         let energy_error = dyn_.energy_error();
+        let invalid_reason = crate::guards::invalid_reason(
+            energy_error,
+            stopper.touched(),
+            stop_reason == StopReason::StepCap,
+        );
         let rotation: DQuat = self.scene.rotation;
         let result = CollisionResult {
             code_version: code_version(),
@@ -463,6 +517,10 @@ impl CollisionRun {
                 initial_gap_cm: self.scene.gap_cm,
                 threads: rayon::current_num_threads(),
             },
+            valid: invalid_reason.is_none(),
+            invalid_reason,
+            warnings: self.initial_state.warning().into_iter().collect(),
+            initial_state: Some(self.initial_state.clone()),
         };
         Ok(CollisionOutput {
             result,
