@@ -267,6 +267,10 @@ impl Validator<'_> {
                 "must be finite and >= 0",
             ));
         }
+        // The limits every entry point shares (docs/physics.md §2.1).
+        if let Err(e) = jkr_contact::limits::check_damping(k_n, dt) {
+            return Err(self.err(c.k_n.span(), "collision.k_n", k_n, &e.to_string()));
+        }
         let collision = CollisionConfig {
             dt_over_tc: dt,
             k_n,
@@ -339,6 +343,23 @@ impl Validator<'_> {
                 |x| x.is_finite() && x > 0.0,
                 "each v0 must be finite and > 0 (cm/s)",
             )?;
+            let speed = material
+                .constants()
+                .map_err(|e| e.to_string())
+                .and_then(|consts| {
+                    v0_cm_s.iter().try_for_each(|&v| {
+                        jkr_contact::limits::check_relative_speed("v0_cm_s", v, &consts, dt)
+                            .map_err(|e| e.to_string())
+                    })
+                });
+            if let Err(e) = speed {
+                return Err(self.err(
+                    m.v0_cm_s.span(),
+                    &format!("materials[{i}].v0_cm_s"),
+                    format!("{:?}", v0_cm_s),
+                    &e,
+                ));
+            }
             let compression_strain_rate = self.opt_positive(
                 &m.compression_strain_rate,
                 &format!("materials[{i}].compression_strain_rate"),

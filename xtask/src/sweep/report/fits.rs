@@ -24,6 +24,20 @@ pub fn fit_data(cfg: &SweepConfig, points: &[PointResult]) -> Vec<FitDatum> {
         .filter(|p| {
             p.pebble_kind == PebbleKind::EightCell || p.v0_cm_s >= cfg.fit.fiducial_v0_min_cm_s
         })
+        // A run that failed a guard (collision_sim::guards) is no measurement: left out, loudly.
+        .filter(|p| {
+            if !p.measure.valid {
+                eprintln!(
+                    "sweep: point {} left out of the fits: invalid ({})",
+                    p.id,
+                    p.measure
+                        .invalid_reason
+                        .as_deref()
+                        .unwrap_or("no reason recorded")
+                );
+            }
+            p.measure.valid
+        })
         // A collision without contact points has no contact surface to fit.
         .filter(|p| p.measure.n_con > 0 && p.measure.a_over_rp > 0.0)
         .map(|p| FitDatum {

@@ -25,9 +25,13 @@ impl Runner<'_> {
                 };
                 match &r {
                     Ok(res) => self.progress.line(&format!(
-                        "point {}: {} a/r_p = {:.4} N_con = {} ({} steps, {:.1} s)",
+                        "point {}: {}{} a/r_p = {:.4} N_con = {} ({} steps, {:.1} s)",
                         res.id,
                         res.measure.outcome,
+                        match &res.measure.invalid_reason {
+                            Some(why) => format!(" INVALID ({why}), left out of the fits;"),
+                            None => String::new(),
+                        },
                         res.measure.a_over_rp,
                         res.measure.n_con,
                         res.measure.steps,

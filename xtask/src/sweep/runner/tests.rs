@@ -99,6 +99,8 @@ impl Stages for Fake {
                 steps: 50,
                 momentum_error: 0.0,
                 energy_error: 0.0,
+                valid: true,
+                invalid_reason: None,
             },
             connections: vec![
                 ConnectionSample {

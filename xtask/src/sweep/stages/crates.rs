@@ -230,6 +230,8 @@ impl Stages for CrateStages {
                 steps: r.steps,
                 momentum_error: r.momentum_error,
                 energy_error: r.energy_error,
+                valid: r.valid,
+                invalid_reason: r.invalid_reason.clone(),
             },
             connections: out
                 .connections

@@ -78,6 +78,17 @@ pub struct CollisionMeasure {
     pub momentum_error: f64,
     /// Relative energy-ledger error.
     pub energy_error: f64,
+    /// False when a collision-sim run guard failed (collision_sim::guards): the point is
+    /// kept for inspection but left out of the fits.
+    #[serde(default = "valid_default")]
+    pub valid: bool,
+    /// Why the point is invalid (`null` when valid).
+    #[serde(default)]
+    pub invalid_reason: Option<String>,
+}
+
+fn valid_default() -> bool {
+    true
 }
 
 /// Connection count after `step` (paper Fig. 5).
