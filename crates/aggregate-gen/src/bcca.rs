@@ -43,7 +43,8 @@ pub fn bcca_with_progress(
     material: &Material,
     progress: &mut dyn Progress,
 ) -> Result<Aggregate> {
-    material.validate()?;
+    // constants(), not validate(): finite inputs whose derived values overflow are refused too.
+    material.constants()?;
     if !monomers.is_power_of_two() || monomers > MAX_BCCA_MONOMERS {
         return Err(AggregateError::bad_parameter(
             "monomers",

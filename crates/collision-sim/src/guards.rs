@@ -10,13 +10,14 @@ use serde::{Deserialize, Serialize};
 use crate::error::{CollisionError, Result};
 
 /// Largest accepted relative energy-ledger error of a collision. Physical runs measure
-/// 1e-7 .. 2e-4 (docs/validation.md, smoke and quick sweeps); the broken ones of issue 21
-/// 0.5 .. 0.6. 1e-2 is 50 times the worst physical run.
+/// 1e-7 .. 4.4e-4 (docs/validation.md: the smoke and quick presets' points, the validation
+/// pebbles); the broken ones of issue 21 0.5 .. 0.6. 1e-2 is 23 times the worst physical run.
 pub const MAX_ENERGY_ERROR: f64 = 1e-2;
 
 /// Energy a starting pebble may release on its way to rest, per monomer, in E_roll, before
-/// the run warns: the relaxation tolerance of aggregate-gen (`DEFAULT_KINETIC_TOLERANCE`).
-pub const WARN_UNRELAXED_PER_MONOMER_E_ROLL: f64 = aggregate_gen::DEFAULT_KINETIC_TOLERANCE;
+/// the run warns: twice aggregate-gen's relaxation tolerance (`DEFAULT_KINETIC_TOLERANCE`),
+/// above the 0.6e-3 .. 1.6e-3 of the smoke and quick presets' carved, relaxed pebbles.
+pub const WARN_UNRELAXED_PER_MONOMER_E_ROLL: f64 = 2.0 * aggregate_gen::DEFAULT_KINETIC_TOLERANCE;
 
 /// Releasable energy per monomer (E_roll) above which a run is refused without
 /// `allow_unrelaxed`: 10 times the relaxation tolerance; a bare BCCA holds 0.05 (each contact

@@ -83,8 +83,9 @@ impl Pebble {
             ice.r0_cm = r0;
             silicate.r0_cm = r0;
         }
-        ice.validate()?;
-        silicate.validate()?;
+        // constants(), not validate(): inputs whose derived values overflow are refused too.
+        ice.constants()?;
+        silicate.constants()?;
         // paper Section 5.1: equal-mass silicate core and ice mantle, rho_0,ice+sil = 1.45.
         let rho_mix = mixed_density_g_cm3(
             params.ice_mass_fraction,

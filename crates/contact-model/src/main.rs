@@ -52,6 +52,8 @@ struct ModelArgs {
 impl ModelArgs {
     fn build(&self) -> Result<ContactModel, ModelError> {
         let material = Material::from_name_or_file(&self.material)?;
+        // Derived constants that overflow from finite inputs are an error, not `null` output.
+        material.constants()?;
         let model = if self.model == 2 {
             Model::Two
         } else {

@@ -80,11 +80,14 @@ fn check(p: &PairCollision) -> Result<(), EngineError> {
             allowed: "finite and >= 0",
         });
     }
-    if !(p.dt_over_tc.is_finite() && p.dt_over_tc > 0.0) {
+    if !(p.dt_over_tc.is_finite()
+        && p.dt_over_tc > 0.0
+        && p.dt_over_tc <= crate::engine::MAX_DT_OVER_TC)
+    {
         return Err(EngineError::Parameter {
             name: "dt_over_tc",
             value: p.dt_over_tc,
-            allowed: "finite and > 0",
+            allowed: "in (0, 0.3] (MAX_DT_OVER_TC, the engine's stability limit)",
         });
     }
     Ok(())
