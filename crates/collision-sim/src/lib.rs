@@ -28,6 +28,7 @@ mod checkpoint;
 mod dynamics;
 mod engine;
 mod error;
+pub mod guards;
 pub mod measure;
 pub mod movie;
 pub mod outcome;

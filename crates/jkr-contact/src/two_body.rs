@@ -80,11 +80,14 @@ fn check(p: &PairCollision) -> Result<(), EngineError> {
             allowed: "finite and >= 0",
         });
     }
-    if !(p.dt_over_tc.is_finite() && p.dt_over_tc > 0.0) {
+    if !(p.dt_over_tc.is_finite()
+        && p.dt_over_tc > 0.0
+        && p.dt_over_tc <= crate::engine::MAX_DT_OVER_TC)
+    {
         return Err(EngineError::Parameter {
             name: "dt_over_tc",
             value: p.dt_over_tc,
-            allowed: "finite and > 0",
+            allowed: "in (0, 0.3] (MAX_DT_OVER_TC, the engine's stability limit)",
         });
     }
     Ok(())
@@ -99,6 +102,7 @@ pub fn run_pair_collision(
 ) -> Result<PairCollisionResult, EngineError> {
     check(&params)?;
     let c = material.constants()?;
+    crate::limits::check_relative_speed("v_rel_cm_s", params.v_rel_cm_s, &c, params.dt_over_tc)?;
     let config = EngineConfig {
         dt_s: params.dt_over_tc * c.t_c_s,
         k_n: params.k_n,

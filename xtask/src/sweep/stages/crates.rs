@@ -86,6 +86,8 @@ fn collision_output(out: &collision_sim::CollisionOutput) -> CollisionOutput {
             steps: r.steps,
             momentum_error: r.momentum_error,
             energy_error: r.energy_error,
+            valid: r.valid,
+            invalid_reason: r.invalid_reason.clone(),
         },
         connections: out
             .connections
