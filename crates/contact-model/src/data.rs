@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
 use crate::model::PHI_MAX;
+use crate::skip::{SkipCounts, SkipReason};
 
 /// One simulated collision, as stored in the data file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,49 +115,221 @@ pub fn read_rows(path: &Path) -> Result<Vec<DataRow>, ModelError> {
     Ok(rows)
 }
 
-/// Checks one row's values; `row_no` is 1-based over the data rows.
-fn validate_row(path: &Path, row_no: usize, r: &DataRow) -> Result<(), ModelError> {
-    let bad = |name: &str, value: f64, allowed: &str| {
-        Err(data_err(
-            path,
-            format!("row {row_no}: {name} = {value} is out of range: allowed {allowed}"),
-        ))
-    };
-    if !(r.phi_s.is_finite() && r.phi_s > 0.0 && r.phi_s < PHI_MAX) {
-        return bad("phi_s", r.phi_s, &format!("(0, {PHI_MAX})"));
+/// Why one row cannot enter a fit, with a note naming the row, the key, the value and its
+/// allowed range; `row_no` is 1-based over the data rows.
+fn check_row(row_no: usize, r: &DataRow) -> Option<(SkipReason, String)> {
+    let checks: [(&str, f64, bool, &str, SkipReason); 6] = [
+        (
+            "phi_s",
+            r.phi_s,
+            r.phi_s > 0.0 && r.phi_s < PHI_MAX,
+            "(0, phi_max = 0.74048)",
+            SkipReason::OutOfRange,
+        ),
+        (
+            "v0_cm_s",
+            r.v0_cm_s,
+            r.v0_cm_s > 0.0,
+            "finite and > 0",
+            SkipReason::OutOfRange,
+        ),
+        (
+            "a_over_rp",
+            r.a_over_rp,
+            r.a_over_rp > 0.0,
+            "(0, 1)",
+            SkipReason::NoContact,
+        ),
+        (
+            "a_over_rp",
+            r.a_over_rp,
+            r.a_over_rp < 1.0,
+            "(0, 1)",
+            SkipReason::AOverRpAtLeast1,
+        ),
+        (
+            "n_con",
+            r.n_con,
+            r.n_con >= 0.0,
+            "finite and >= 0",
+            SkipReason::OutOfRange,
+        ),
+        (
+            "r_p_cm",
+            r.r_p_cm,
+            r.r_p_cm > 0.0 && r.r0_cm > 0.0,
+            "finite and > 0 (r0_cm too)",
+            SkipReason::OutOfRange,
+        ),
+    ];
+    for (name, value, ok, allowed, reason) in checks {
+        let reason = if value.is_finite() {
+            reason
+        } else {
+            SkipReason::NonFinite
+        };
+        if !ok || !value.is_finite() {
+            return Some((
+                reason,
+                format!("row {row_no}: {name} = {value} is out of range: allowed {allowed}"),
+            ));
+        }
     }
-    if !(r.v0_cm_s.is_finite() && r.v0_cm_s > 0.0) {
-        return bad("v0_cm_s", r.v0_cm_s, "finite and > 0");
+    if !r.r0_cm.is_finite() {
+        return Some((
+            SkipReason::NonFinite,
+            format!(
+                "row {row_no}: r0_cm = {} is out of range: allowed finite and > 0",
+                r.r0_cm
+            ),
+        ));
     }
-    if !(r.a_over_rp.is_finite() && r.a_over_rp > 0.0 && r.a_over_rp <= 1.0) {
-        return bad("a_over_rp", r.a_over_rp, "(0, 1]");
-    }
-    if !(r.n_con.is_finite() && r.n_con >= 0.0) {
-        return bad("n_con", r.n_con, "finite and >= 0");
-    }
-    if !(r.r_p_cm.is_finite() && r.r_p_cm > 0.0) {
-        return bad("r_p_cm", r.r_p_cm, "finite and > 0");
-    }
-    if !(r.r0_cm.is_finite() && r.r0_cm > 0.0) {
-        return bad("r0_cm", r.r0_cm, "finite and > 0");
-    }
-    Ok(())
+    None
 }
 
-/// Validates the rows, applies `selection`, resolves each material once and returns fit points.
+/// Optional columns of a data file beside the schema: `valid` (false: the sweep flagged the run;
+/// the fits skip it) and `realization` (which independent BCCA cell the pebble came from; the
+/// bootstrap resamples whole pebbles when it is present).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RowExtras {
+    /// `valid` column: `true`/`false` (or 1/0); `None` when absent or empty.
+    pub valid: Option<bool>,
+    /// `realization` column (a non-negative integer); `None` when absent or empty.
+    pub realization: Option<u64>,
+}
+
+fn parse_valid(text: &str) -> Option<Option<bool>> {
+    match text.to_ascii_lowercase().as_str() {
+        "" => Some(None),
+        "true" | "1" | "yes" => Some(Some(true)),
+        "false" | "0" | "no" => Some(Some(false)),
+        _ => None,
+    }
+}
+
+/// Reads the optional `valid` and `realization` columns (one entry per data row, in order).
+/// Errors: the file does not parse, or a value that is not a boolean / a non-negative integer.
+pub fn read_row_extras(path: &Path) -> Result<Vec<RowExtras>, ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|e| data_err(path, e.to_string()))?;
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let bad = |row: usize, key: &str, v: &str| {
+        data_err(
+            path,
+            format!(
+                "row {row}: {key} = {v} is out of range: allowed {}",
+                if key == "valid" {
+                    "true, false, 1 or 0"
+                } else {
+                    "an integer >= 0"
+                }
+            ),
+        )
+    };
+    let mut out = Vec::new();
+    if is_json {
+        let values: Vec<serde_json::Map<String, serde_json::Value>> =
+            serde_json::from_str(&text)
+                .map_err(|e| data_err(path, format!("malformed JSON: {e}")))?;
+        for (i, obj) in values.iter().enumerate() {
+            let valid = match obj.get("valid") {
+                None | Some(serde_json::Value::Null) => None,
+                Some(serde_json::Value::Bool(b)) => Some(*b),
+                Some(v) => return Err(bad(i + 1, "valid", &v.to_string())),
+            };
+            let realization = match obj.get("realization") {
+                None | Some(serde_json::Value::Null) => None,
+                Some(v) => Some(
+                    v.as_u64()
+                        .ok_or_else(|| bad(i + 1, "realization", &v.to_string()))?,
+                ),
+            };
+            out.push(RowExtras { valid, realization });
+        }
+    } else {
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let headers = reader
+            .headers()
+            .map_err(|e| data_err(path, format!("malformed CSV header: {e}")))?
+            .clone();
+        let col = |name: &str| headers.iter().position(|h| h == name);
+        let (i_valid, i_real) = (col("valid"), col("realization"));
+        for (i, rec) in reader.records().enumerate() {
+            let rec =
+                rec.map_err(|e| data_err(path, format!("malformed CSV at line {}: {e}", i + 2)))?;
+            let field = |c: Option<usize>| c.and_then(|c| rec.get(c)).unwrap_or("");
+            let valid =
+                parse_valid(field(i_valid)).ok_or_else(|| bad(i + 1, "valid", field(i_valid)))?;
+            let realization = match field(i_real) {
+                "" => None,
+                t => Some(t.parse::<u64>().map_err(|_| bad(i + 1, "realization", t))?),
+            };
+            out.push(RowExtras { valid, realization });
+        }
+    }
+    Ok(out)
+}
+
+/// Which pebble a fit point was measured on: the bootstrap's resampling unit (issue 18 §1).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PebbleKey {
+    /// The stratum: material, phi_s (as written) and n_p; the design of the sweep.
+    pub stratum: String,
+    /// The realization (independent BCCA cell), when the data carry one.
+    pub realization: Option<u64>,
+}
+
+/// The selected, usable points of a data file, which pebble each came from, and what was skipped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Selected {
+    /// Points for the fits.
+    pub points: Vec<FitPoint>,
+    /// `pebbles[i]` is the pebble of `points[i]`.
+    pub pebbles: Vec<PebbleKey>,
+    /// Rows skipped per reason (selected rows only).
+    pub skipped: SkipCounts,
+    /// One line per skipped row (row, key, value, allowed range).
+    pub notes: Vec<String>,
+}
+
+/// Applies `selection`, skips rows the fits cannot use (counted per [`SkipReason`], a note each),
+/// resolves each material once and returns the fit points with their pebbles. `extras` holds the
+/// optional columns ([`read_row_extras`]; empty = none).
 ///
-/// Errors: a row out of range (named by row number and key), an unknown material, or a row whose
-/// `r0_cm` disagrees with its material's r0 (one source of truth for constants).
-pub fn fit_points(
+/// Errors: an unknown material, or a row whose `r0_cm` disagrees with its material's r0 (one
+/// source of truth for constants).
+pub fn select_points(
     path: &Path,
     rows: &[DataRow],
+    extras: &[RowExtras],
     selection: &Selection,
-) -> Result<Vec<FitPoint>, ModelError> {
+) -> Result<Selected, ModelError> {
     let mut materials: HashMap<&str, Material> = HashMap::new();
-    let mut out = Vec::new();
+    let mut out = Selected {
+        points: Vec::new(),
+        pebbles: Vec::new(),
+        skipped: SkipCounts::new(),
+        notes: Vec::new(),
+    };
     for (i, r) in rows.iter().enumerate() {
-        validate_row(path, i + 1, r)?;
         if !selection.accepts(r) {
+            continue;
+        }
+        let extra = extras.get(i).copied().unwrap_or_default();
+        let problem = if extra.valid == Some(false) {
+            Some((
+                SkipReason::FlaggedInvalid,
+                format!("row {}: valid = false", i + 1),
+            ))
+        } else {
+            check_row(i + 1, r)
+        };
+        if let Some((reason, note)) = problem {
+            *out.skipped.entry(reason).or_insert(0) += 1;
+            out.notes.push(note);
             continue;
         }
         let material = match materials.get(r.material.as_str()) {
@@ -179,15 +352,28 @@ pub fn fit_points(
                 ),
             ));
         }
-        out.push(FitPoint {
+        out.points.push(FitPoint {
             material,
             phi_s: r.phi_s,
             v0_cm_s: r.v0_cm_s,
             a_over_rp: r.a_over_rp,
             n_con_norm: r.n_con / (r.r_p_cm / r.r0_cm).powi(2),
         });
+        out.pebbles.push(PebbleKey {
+            stratum: format!("{} phi_s={} n_p={}", r.material, r.phi_s, r.n_p),
+            realization: extra.realization,
+        });
     }
     Ok(out)
+}
+
+/// The selected, usable fit points of `rows` (see [`select_points`]; skipped rows are dropped).
+pub fn fit_points(
+    path: &Path,
+    rows: &[DataRow],
+    selection: &Selection,
+) -> Result<Vec<FitPoint>, ModelError> {
+    Ok(select_points(path, rows, &[], selection)?.points)
 }
 
 /// Reads `path` and returns the selected fit points (see [`read_rows`], [`fit_points`]).
@@ -349,14 +535,62 @@ mod tests {
             .contains("no data rows"));
         std::fs::write(&p, "material,phi_s\nice,abc\n").unwrap();
         assert!(read_rows(&p).unwrap_err().to_string().contains("line 2"));
-        let mut r = row(10.0);
-        r.a_over_rp = 1.5;
-        let e = fit_points(&p, &[r], &Selection::default())
-            .unwrap_err()
-            .to_string();
+    }
+
+    /// Expected: issue 18 §1: rows the model cannot describe are skipped, not fatal: each is
+    /// counted under its reason and named in a note (row, key, value, allowed range); `valid =
+    /// false` and the `realization` column are read from CSV and JSON alike.
+    #[test]
+    fn bad_rows_are_skipped_with_reasons() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut rows = vec![row(10.0), row(20.0), row(30.0), row(40.0), row(50.0)];
+        rows[1].a_over_rp = 1.5;
+        rows[2].v0_cm_s = f64::NAN;
+        rows[3].phi_s = 0.8;
+        let p = dir.path().join("d.csv");
+        write_rows_csv(&p, &rows).unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        lines[0].push_str(",valid,realization");
+        for (i, l) in lines.iter_mut().enumerate().skip(1) {
+            l.push_str(if i == 5 { ",false,1" } else { ",true,0" });
+        }
+        std::fs::write(&p, lines.join("\n")).unwrap();
+        let extras = read_row_extras(&p).unwrap();
+        assert_eq!(extras[4].valid, Some(false));
+        assert_eq!(extras[4].realization, Some(1));
+        let sel =
+            select_points(&p, &read_rows(&p).unwrap(), &extras, &Selection::default()).unwrap();
+        assert_eq!(sel.points.len(), 1);
+        let want: SkipCounts = [
+            (SkipReason::AOverRpAtLeast1, 1),
+            (SkipReason::NonFinite, 1),
+            (SkipReason::OutOfRange, 1),
+            (SkipReason::FlaggedInvalid, 1),
+        ]
+        .into_iter()
+        .collect();
+        assert_eq!(sel.skipped, want);
         assert!(
-            e.contains("row 1") && e.contains("a_over_rp = 1.5") && e.contains("(0, 1]"),
-            "{e}"
+            sel.notes.iter().any(|n| n.contains("row 2")
+                && n.contains("a_over_rp = 1.5")
+                && n.contains("(0, 1)")),
+            "{:?}",
+            sel.notes
         );
+        let pj = dir.path().join("d.json");
+        std::fs::write(&pj, r#"[{"valid": false, "realization": 3}, {}]"#).unwrap();
+        let ex = read_row_extras(&pj).unwrap();
+        assert_eq!(
+            ex[0],
+            RowExtras {
+                valid: Some(false),
+                realization: Some(3)
+            }
+        );
+        assert_eq!(ex[1], RowExtras::default());
+        std::fs::write(&pj, r#"[{"realization": -1}]"#).unwrap();
+        let e = read_row_extras(&pj).unwrap_err().to_string();
+        assert!(e.contains("realization = -1") && e.contains(">= 0"), "{e}");
     }
 }

@@ -80,14 +80,19 @@ pub enum ModelError {
         hi: f64,
     },
     /// Too few usable data points.
-    #[error("fit of {what} needs at least {needed} data points, got {got}")]
+    #[error(
+        "fit of {what} needs at least {needed} usable data points, got {got}{}",
+        crate::skip::in_parentheses(.skipped)
+    )]
     TooFewPoints {
         /// The fitted constant's name.
         what: &'static str,
-        /// Points available after selection.
+        /// Usable points (after selection and skipping).
         got: usize,
         /// Points needed.
         needed: usize,
+        /// Why the other points were skipped, per reason.
+        skipped: crate::skip::SkipCounts,
     },
     /// A malformed or unreadable data file.
     #[error("data file {path}: {detail}")]

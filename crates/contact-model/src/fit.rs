@@ -23,6 +23,7 @@ use crate::model::{
     bracket_terms, compressed_volume_log, s_of, shape_eps_and_log_derivative, ContactModel, Model,
     C_DEFAULT,
 };
+use crate::skip::{merge_counts, point_reason, SkipCounts, SkipReason};
 
 /// Which constant a fit determines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -109,10 +110,14 @@ pub struct FitResult {
     pub sigma2_min: f64,
     /// The scanned curve, [constant, sigma^2] pairs (only where the model covers every point).
     pub curve: Vec<[f64; 2]>,
-    /// Data points used.
+    /// Data points used (the same as `n_used`; kept for older readers).
     pub n_points: usize,
-    /// Data points skipped (C_con fit only: N_con = 0, or a/r_p beyond the model's domain).
+    /// Data points used.
+    pub n_used: usize,
+    /// Data points skipped, all reasons together (the sum of `skipped`).
     pub n_skipped: usize,
+    /// Skipped points per reason ([`SkipReason`]'s snake-case keys).
+    pub skipped: SkipCounts,
     /// BrentOpt iterations.
     pub iterations: u64,
     /// Closed-form minimiser (C_con fit only).
@@ -142,36 +147,43 @@ pub struct Sigma2Curve {
     model: Model,
     points: Vec<PreparedPoint>,
     c_min_feasible: f64,
+    skipped: SkipCounts,
 }
 
 impl Sigma2Curve {
-    /// Prepares sigma^2(C) (model 1) or sigma^2(C_2) (model 2) over `points`.
-    /// Errors: fewer than two points, or a point with a bad material or phi_s.
+    /// Prepares sigma^2(C) (model 1) or sigma^2(C_2) (model 2) over `points`, skipping the
+    /// points the model cannot describe ([`SkipReason`]). Errors: fewer than two usable points.
     pub fn new(points: &[FitPoint], model: Model) -> Result<Self, ModelError> {
+        Self::within(points, model, f64::INFINITY)
+    }
+
+    /// As [`Sigma2Curve::new`], also skipping (as `saturated`) points that need a constant above
+    /// `c_max` to stay below phi_max, so that one such point cannot empty the whole bracket.
+    pub fn within(points: &[FitPoint], model: Model, c_max: f64) -> Result<Self, ModelError> {
         let what = match model {
             Model::One => FitTarget::C,
             Model::Two => FitTarget::C2,
         };
-        if points.len() < 2 {
-            return Err(ModelError::TooFewPoints {
-                what: what.name(),
-                got: points.len(),
-                needed: 2,
-            });
-        }
         let mut prepared = Vec::with_capacity(points.len());
+        let mut skipped = SkipCounts::new();
         let mut c_min_feasible: f64 = 0.0;
         for p in points {
-            check_positive("v0_cm_s", p.v0_cm_s)?;
+            if let Some(reason) = point_reason(p, false) {
+                *skipped.entry(reason).or_insert(0) += 1;
+                continue;
+            }
             let base = ContactModel::new(&p.material, p.phi_s)?;
-            // Only the per-point constants are used; validate a/r_p through the public check.
-            base.phi_e(p.a_over_rp)?;
             let (phi_s, dphi_max, w_s, two_e_over_m0) = base.eq14_constants();
             let x = p.a_over_rp;
             let s = s_of(x);
             let shape = shape_eps_and_log_derivative(model, x, s).0;
             // phi_e < phi_max <=> phi_max - phi_s - phi_s g/C > 0 <=> C > phi_s g/(phi_max - phi_s).
-            c_min_feasible = c_min_feasible.max(phi_s * shape / dphi_max);
+            let c_needed = phi_s * shape / dphi_max;
+            if c_needed >= c_max || c_needed.is_nan() {
+                *skipped.entry(SkipReason::Saturated).or_insert(0) += 1;
+                continue;
+            }
+            c_min_feasible = c_min_feasible.max(c_needed);
             prepared.push(PreparedPoint {
                 ln_v0_data: p.v0_cm_s.ln(),
                 shape,
@@ -182,11 +194,25 @@ impl Sigma2Curve {
                 ln_two_e_over_m0: two_e_over_m0.ln(),
             });
         }
+        if prepared.len() < 2 {
+            return Err(too_few(what, prepared.len(), &skipped));
+        }
         Ok(Self {
             model,
             points: prepared,
             c_min_feasible,
+            skipped,
         })
+    }
+
+    /// Points the curve left out, per reason.
+    pub fn skipped(&self) -> &SkipCounts {
+        &self.skipped
+    }
+
+    /// Points the curve uses.
+    pub fn n_used(&self) -> usize {
+        self.points.len()
     }
 
     /// The model whose constant this curve scans.
@@ -230,6 +256,23 @@ impl Sigma2Curve {
     }
 }
 
+fn too_few(what: FitTarget, got: usize, skipped: &SkipCounts) -> ModelError {
+    ModelError::TooFewPoints {
+        what: what.name(),
+        got,
+        needed: 2,
+        skipped: skipped.clone(),
+    }
+}
+
+impl FitResult {
+    /// Adds points skipped before the fit (while reading the data file) to the counts.
+    pub fn add_skipped(&mut self, more: &SkipCounts) {
+        merge_counts(&mut self.skipped, more);
+        self.n_skipped = self.skipped.values().sum();
+    }
+}
+
 /// `n` log-spaced values from `lo` to `hi` inclusive (n >= 2, 0 < lo < hi).
 pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     // Decimal exponents, so that decades come out exact (10^k is exact for integer k).
@@ -246,13 +289,21 @@ pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 /// Fits C of model 1 (paper Eq. C1; the paper finds C = 1.5, sigma^2 = 0.62).
 pub fn fit_c(points: &[FitPoint], opts: &FitOptions) -> Result<FitResult, ModelError> {
     opts.validate()?;
-    fit_compression(&Sigma2Curve::new(points, Model::One)?, FitTarget::C, opts)
+    fit_compression(
+        &Sigma2Curve::within(points, Model::One, opts.c_max)?,
+        FitTarget::C,
+        opts,
+    )
 }
 
 /// Fits C_2 of model 2 (paper Appendix A; the paper finds C_2 = 7.1, sigma^2 = 1.6).
 pub fn fit_c2(points: &[FitPoint], opts: &FitOptions) -> Result<FitResult, ModelError> {
     opts.validate()?;
-    fit_compression(&Sigma2Curve::new(points, Model::Two)?, FitTarget::C2, opts)
+    fit_compression(
+        &Sigma2Curve::within(points, Model::Two, opts.c_max)?,
+        FitTarget::C2,
+        opts,
+    )
 }
 
 fn fit_compression(
@@ -268,7 +319,9 @@ fn fit_compression(
         sigma2_min: m.value,
         curve: m.curve,
         n_points: curve.points.len(),
-        n_skipped: 0,
+        n_used: curve.points.len(),
+        n_skipped: curve.skipped.values().sum(),
+        skipped: curve.skipped.clone(),
         iterations: m.iterations,
         closed_form_best: None,
         c_min_feasible: Some(curve.c_min_feasible()),
@@ -276,29 +329,29 @@ fn fit_compression(
 }
 
 /// Fits C_con of Eq. 15 with phi_e from model 1 at `opts.c_for_phi_e` (paper Eq. C2; the paper
-/// finds C_con = 0.72, sigma_con^2 = 1.2). Points with N_con = 0 (log undefined) or with
-/// phi_e >= phi_max are skipped and counted in `n_skipped`.
+/// finds C_con = 0.72, sigma_con^2 = 1.2). Points with N_con = 0 (log undefined), with
+/// phi_e >= phi_max or that the model cannot describe are skipped and counted per reason.
 pub fn fit_c_con(points: &[FitPoint], opts: &FitOptions) -> Result<FitResult, ModelError> {
     opts.validate()?;
     // Residual of Eq. C2 without the constant: y = ln n_data - ln(phi_e x^2).
     let mut ys = Vec::with_capacity(points.len());
-    let mut skipped = 0;
+    let mut skipped = SkipCounts::new();
     for p in points {
+        if let Some(reason) = point_reason(p, true) {
+            *skipped.entry(reason).or_insert(0) += 1;
+            continue;
+        }
         let model = ContactModel::new(&p.material, p.phi_s)?.with_c(opts.c_for_phi_e)?;
         let x = p.a_over_rp;
-        let phi_e = model.phi_e(x)?;
-        if p.n_con_norm > 0.0 && x <= model.saturation().a_over_rp_max {
-            ys.push(p.n_con_norm.ln() - (phi_e * x * x).ln());
-        } else {
-            skipped += 1;
+        match model.phi_e(x) {
+            Ok(phi_e) if x <= model.saturation().a_over_rp_max => {
+                ys.push(p.n_con_norm.ln() - (phi_e * x * x).ln());
+            }
+            _ => *skipped.entry(SkipReason::Saturated).or_insert(0) += 1,
         }
     }
     if ys.len() < 2 {
-        return Err(ModelError::TooFewPoints {
-            what: FitTarget::CCon.name(),
-            got: ys.len(),
-            needed: 2,
-        });
+        return Err(too_few(FitTarget::CCon, ys.len(), &skipped));
     }
     // Closed form: d sigma^2/d ln C_con = 0 at ln C_con = mean(y).
     let closed = (ys.iter().sum::<f64>() / ys.len() as f64).exp();
@@ -319,7 +372,9 @@ pub fn fit_c_con(points: &[FitPoint], opts: &FitOptions) -> Result<FitResult, Mo
         sigma2_min: m.value,
         curve: m.curve,
         n_points: ys.len(),
-        n_skipped: skipped,
+        n_used: ys.len(),
+        n_skipped: skipped.values().sum(),
+        skipped,
         iterations: m.iterations,
         closed_form_best: Some(closed),
         c_min_feasible: None,

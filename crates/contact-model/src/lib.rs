@@ -19,6 +19,7 @@
 //! # Ok::<(), contact_model::ModelError>(())
 //! ```
 
+pub mod bootstrap;
 pub mod data;
 mod error;
 pub mod fit;
@@ -26,6 +27,7 @@ mod model;
 pub mod montecarlo;
 pub mod plot;
 mod saturation;
+pub mod skip;
 
 pub use data::{load_fit_points, synthetic_rows, DataRow, FitPoint, Selection, SyntheticSpec};
 pub use error::ModelError;
@@ -33,6 +35,7 @@ pub use error::ModelError;
 /// Most points of one curve or table (`curve`, `fit --points`, comet67p `table`): far beyond
 /// any plot's resolution, and it bounds the memory and time of a request (issue 21 §3).
 pub const MAX_CURVE_POINTS: usize = 100_000;
+pub use bootstrap::{bootstrap, BootstrapResult, Resample, MAX_BOOTSTRAP};
 pub use fit::{fit_c, fit_c2, fit_c_con, FitOptions, FitResult, FitTarget, Sigma2Curve};
 pub use jkr_contact::Material;
 pub use model::{
@@ -41,3 +44,4 @@ pub use model::{
 };
 pub use montecarlo::{mc_error, mc_table, McStats, McTable};
 pub use saturation::SaturationKind;
+pub use skip::{SkipCounts, SkipReason};

@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 
-use contact_model::data::{fit_points, read_rows, write_rows_csv};
+use contact_model::data::{fit_points, read_row_extras, read_rows, select_points, write_rows_csv};
 use contact_model::fit::log_grid;
 use contact_model::montecarlo::PAPER_N_PAR;
 use contact_model::{
@@ -167,6 +167,13 @@ enum Cmd {
         /// Also write the sigma^2 curve as SVG here.
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// Bootstrap replicates for a 95% interval, 2 to 10000 (contact_model::MAX_BOOTSTRAP);
+        /// whole pebbles are resampled where the data have a `realization` column.
+        #[arg(long)]
+        bootstrap: Option<usize>,
+        /// Seed of the bootstrap's resampling.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
         #[command(flatten)]
         select: SelectArgs,
     },
@@ -319,6 +326,8 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
             points,
             c,
             plot: plot_path,
+            bootstrap,
+            seed,
             select,
         } => {
             let target = match what.as_str() {
@@ -331,30 +340,79 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
             opts.c_max = c_max.unwrap_or(opts.c_max);
             opts.curve_points = *points;
             opts.c_for_phi_e = *c;
+            if let Some(b) = bootstrap {
+                contact_model::bootstrap::check_replicates(*b)?;
+            }
             let rows = read_rows(data)?;
-            let pts = fit_points(data, &rows, &select.selection())?;
-            let res = match target {
-                FitTarget::C => fit_c(&pts, &opts)?,
-                FitTarget::CCon => fit_c_con(&pts, &opts)?,
-                FitTarget::C2 => fit_c2(&pts, &opts)?,
+            let extras = read_row_extras(data)?;
+            let sel = select_points(data, &rows, &extras, &select.selection())?;
+            for note in sel.notes.iter().take(10) {
+                eprintln!("skipped {note}");
+            }
+            if sel.notes.len() > 10 {
+                eprintln!("skipped {} more rows", sel.notes.len() - 10);
+            }
+            let run = |pts: &[FitPoint]| match target {
+                FitTarget::C => fit_c(pts, &opts),
+                FitTarget::CCon => fit_c_con(pts, &opts),
+                FitTarget::C2 => fit_c2(pts, &opts),
+            };
+            let mut res = run(&sel.points).map_err(|e| with_row_skips(e, &sel.skipped))?;
+            res.add_skipped(&sel.skipped);
+            let boot = match bootstrap {
+                Some(b) => Some(contact_model::bootstrap(
+                    &sel.points,
+                    Some(&sel.pebbles),
+                    *b,
+                    *seed,
+                    run,
+                )?),
+                None => None,
             };
             if let Some(p) = plot_path {
                 plot::plot_sigma2_curve(&res, p)?;
             }
             if json {
-                print_json(
-                    &serde_json::to_value(&res).map_err(|e| out_err(Path::new("stdout"), e))?,
-                );
+                let mut v =
+                    serde_json::to_value(&res).map_err(|e| out_err(Path::new("stdout"), e))?;
+                if let (Some(b), Some(o)) = (&boot, v.as_object_mut()) {
+                    o.insert("ci95_low".into(), b.ci95_low.into());
+                    o.insert("ci95_high".into(), b.ci95_high.into());
+                    o.insert("bootstrap_median".into(), b.median.into());
+                    o.insert(
+                        "bootstrap".into(),
+                        serde_json::to_value(b).map_err(|e| out_err(Path::new("stdout"), e))?,
+                    );
+                }
+                print_json(&v);
             } else {
                 jkr_contact::outln!(
                     "{} = {}  (sigma2_min = {}, {} points, {} skipped, {} Brent iterations)",
                     target.name(),
                     res.best,
                     res.sigma2_min,
-                    res.n_points,
+                    res.n_used,
                     res.n_skipped,
                     res.iterations
                 );
+                if res.n_skipped > 0 {
+                    jkr_contact::outln!("skipped: {}", contact_model::skip::describe(&res.skipped));
+                }
+                if let Some(b) = &boot {
+                    jkr_contact::outln!(
+                        "95% interval [{}, {}], median {} ({} replicates resampling {} {}, {} failed)",
+                        b.ci95_low,
+                        b.ci95_high,
+                        b.median,
+                        b.replicates,
+                        b.n_units,
+                        match b.resample {
+                            contact_model::Resample::Pebbles => "pebbles",
+                            contact_model::Resample::Points => "points",
+                        },
+                        b.n_failed
+                    );
+                }
                 if let Some(cf) = res.closed_form_best {
                     jkr_contact::outln!("closed-form {} = {cf}", target.name());
                 }
@@ -428,6 +486,27 @@ fn run(cli: &Cli) -> Result<(), ModelError> {
         Cmd::Bench => bench(json)?,
     }
     Ok(())
+}
+
+/// A too-few-points error that also counts the rows skipped while reading the data file.
+fn with_row_skips(e: ModelError, rows: &contact_model::SkipCounts) -> ModelError {
+    match e {
+        ModelError::TooFewPoints {
+            what,
+            got,
+            needed,
+            mut skipped,
+        } => {
+            contact_model::skip::merge_counts(&mut skipped, rows);
+            ModelError::TooFewPoints {
+                what,
+                got,
+                needed,
+                skipped,
+            }
+        }
+        e => e,
+    }
 }
 
 fn out_err(p: &Path, e: impl std::fmt::Display) -> ModelError {
