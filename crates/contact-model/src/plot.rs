@@ -192,6 +192,16 @@ pub fn plot_n_con(
 
 /// Fig. 8 (and 7, 10): sigma^2 against the fitted constant, with the minimum marked.
 pub fn plot_sigma2_curve(fit: &FitResult, path: &Path) -> Result<(), ModelError> {
+    plot_sigma2_curve_with_interval(fit, None, path)
+}
+
+/// As [`plot_sigma2_curve`], with the 95 % interval [low, high] of the constant (bootstrap,
+/// docs/contact-model.md §7) drawn as a shaded band, if given.
+pub fn plot_sigma2_curve_with_interval(
+    fit: &FitResult,
+    interval: Option<[f64; 2]>,
+    path: &Path,
+) -> Result<(), ModelError> {
     if fit.curve.len() < 2 {
         return Err(ModelError::Output {
             path: path.display().to_string(),
@@ -234,6 +244,25 @@ pub fn plot_sigma2_curve(fit: &FitResult, path: &Path) -> Result<(), ModelError>
             .y_desc("sigma^2")
             .draw()
             .map_err(|e| draw_err(path, e))?;
+        if let Some([lo, hi]) = interval {
+            let (lo, hi) = (lo.clamp(c_lo, c_hi), hi.clamp(c_lo, c_hi));
+            chart
+                .draw_series([Rectangle::new(
+                    [(lo, y_lo), (hi, y_hi)],
+                    RED.mix(0.15).filled(),
+                )])
+                .map_err(|e| draw_err(path, e))?
+                .label(format!("95% interval [{lo:.3}, {hi:.3}]"))
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], RED.mix(0.15).filled())
+                });
+            chart
+                .configure_series_labels()
+                .background_style(WHITE)
+                .border_style(BLACK)
+                .draw()
+                .map_err(|e| draw_err(path, e))?;
+        }
         chart
             .draw_series(LineSeries::new(
                 fit.curve.iter().map(|p| (p[0], p[1])),

@@ -45,12 +45,31 @@ pub struct PebbleKey {
     pub phi_s: f64,
     /// Fiducial or eight-cell.
     pub kind: PebbleKind,
+    /// Which independent BCCA cell it comes from (0-based; `pebbles.realizations`).
+    pub realization: u32,
 }
 
 impl PebbleKey {
-    /// Folder name under `pebbles/`, e.g. `ice_phi0.1_fid`.
+    /// Folder name under `pebbles/`, e.g. `ice_phi0.1_fid`, and `ice_phi0.1_fid_r1` for
+    /// realization 1 (realization 0 keeps the name of sweeps from before realizations).
     pub fn id(&self) -> String {
-        format!("{}_phi{}_{}", self.material, self.phi_s, self.kind.tag())
+        format!(
+            "{}_phi{}_{}{}",
+            self.material,
+            self.phi_s,
+            self.kind.tag(),
+            realization_suffix(self.realization)
+        )
+    }
+}
+
+/// `""` for realization 0, `"_r{k}"` otherwise: appended to the ids (and seed identities) of
+/// a realization's units, so realization 0 is exactly the sweep without realizations.
+pub fn realization_suffix(realization: u32) -> String {
+    if realization == 0 {
+        String::new()
+    } else {
+        format!("_r{realization}")
     }
 }
 
@@ -158,30 +177,35 @@ impl Grid {
         }
         let mut pebbles = Vec::new();
         let mut points = Vec::new();
-        for (mi, m) in cfg.materials.iter().enumerate() {
-            for &phi_s in &m.phi_s {
-                for &kind in &kinds {
-                    let key = PebbleKey {
+        let keys = cfg.materials.iter().enumerate().flat_map(|(mi, m)| {
+            let kinds = &kinds;
+            (0..cfg.pebbles.realizations).flat_map(move |realization| {
+                m.phi_s.iter().flat_map(move |&phi_s| {
+                    kinds.iter().map(move |&kind| PebbleKey {
                         material_index: mi,
                         material: m.material.name.clone(),
                         phi_s,
                         kind,
+                        realization,
+                    })
+                })
+            })
+        });
+        for key in keys {
+            let m = &cfg.materials[key.material_index];
+            for &v0_cm_s in &m.v0_cm_s {
+                for orientation in 0..cfg.collision.orientations {
+                    let mut p = Point {
+                        pebble: key.clone(),
+                        v0_cm_s,
+                        orientation,
+                        seed: 0,
                     };
-                    for &v0_cm_s in &m.v0_cm_s {
-                        for orientation in 0..cfg.collision.orientations {
-                            let mut p = Point {
-                                pebble: key.clone(),
-                                v0_cm_s,
-                                orientation,
-                                seed: 0,
-                            };
-                            p.seed = derive_seed(cfg.master_seed, &format!("collision/{}", p.id()));
-                            points.push(p);
-                        }
-                    }
-                    pebbles.push(key);
+                    p.seed = derive_seed(cfg.master_seed, &format!("collision/{}", p.id()));
+                    points.push(p);
                 }
             }
+            pebbles.push(key);
         }
         points.sort_by_key(Point::id);
         Self { pebbles, points }
@@ -210,11 +234,22 @@ impl Grid {
     }
 }
 
-/// The seed of a material's BCCA: one per (cell size, material), independent of the grid.
-pub fn bcca_seed(master_seed: u64, material: &Material, cell_monomers: usize) -> u64 {
+/// The seed of a material's BCCA: one per (cell size, material, realization), independent of
+/// the grid: identity `bcca/<material>/<cell_monomers>`, with `_r<k>` appended for k >= 1.
+pub fn bcca_seed(
+    master_seed: u64,
+    material: &Material,
+    cell_monomers: usize,
+    realization: u32,
+) -> u64 {
     derive_seed(
         master_seed,
-        &format!("bcca/{}/{}", material.name, cell_monomers),
+        &format!(
+            "bcca/{}/{}{}",
+            material.name,
+            cell_monomers,
+            realization_suffix(realization)
+        ),
     )
 }
 

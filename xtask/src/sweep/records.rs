@@ -26,6 +26,10 @@ pub struct PointResult {
     pub pebble_kind: PebbleKind,
     /// Pebble id under `pebbles/`.
     pub pebble_id: String,
+    /// Which independent BCCA cell the pebble came from (`pebbles.realizations`); not written
+    /// at 0, so a sweep without realizations writes the same `result.json` as before.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub realization: u32,
     /// Collision velocity (cm/s).
     pub v0_cm_s: f64,
     /// Orientation draw.
@@ -42,6 +46,10 @@ pub struct PointResult {
     /// report says so.
     #[serde(default)]
     pub code_version: String,
+}
+
+fn is_zero(r: &u32) -> bool {
+    *r == 0
 }
 
 /// What `info.json` of a prepared unit holds.

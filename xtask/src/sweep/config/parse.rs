@@ -9,7 +9,9 @@ use toml::Spanned;
 
 use super::error::ConfigError;
 use super::raw::RawConfig;
-use super::schema::{CollisionConfig, FitConfig, MaterialGrid, PebbleConfig, SweepConfig};
+use super::schema::{
+    CollisionConfig, FitConfig, MaterialGrid, PebbleConfig, SweepConfig, MAX_REALIZATIONS,
+};
 use super::source::ConfigSource;
 
 /// Closest packing of equal spheres, sqrt(2) pi / 6: a filling factor the model cannot exceed.
@@ -229,6 +231,18 @@ impl Validator<'_> {
                 &p.relax_kinetic_tolerance,
                 "pebbles.relax_kinetic_tolerance",
             )?,
+            realizations: match &p.realizations {
+                None => 1,
+                Some(v) if *v.get_ref() > i64::from(MAX_REALIZATIONS) => {
+                    return Err(self.err(
+                        v.span(),
+                        "pebbles.realizations",
+                        v.get_ref(),
+                        &format!("must be an integer in [1, {MAX_REALIZATIONS}]"),
+                    ))
+                }
+                Some(v) => self.count(v, "pebbles.realizations", 1)? as u32,
+            },
             compression_box_motion: match &p.compression_box_motion {
                 None => aggregate_gen::DEFAULT_BOX_MOTION,
                 Some(v) => match v.get_ref().as_str() {

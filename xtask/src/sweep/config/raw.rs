@@ -36,6 +36,8 @@ pub(super) struct RawPebbles {
     pub(super) relax_kinetic_tolerance: Option<Spanned<f64>>,
     #[serde(default)]
     pub(super) compression_box_motion: Option<Spanned<String>>,
+    #[serde(default)]
+    pub(super) realizations: Option<Spanned<i64>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -27,6 +27,21 @@ pub struct PebbleConfig {
     /// How the compression box moves the monomers (`affine`, aggregate-gen's default, or
     /// `moving_images`); part of the config hash, so a sweep is never resumed with the other.
     pub compression_box_motion: aggregate_gen::BoxMotion,
+    /// Independent BCCA cells per material (each gives its own pebbles; every grid point runs
+    /// on each). Left out of the hash at 1, so configs from before the key hash as they did.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub realizations: u32,
+}
+
+/// Most realizations per material: a bound on a request's cost (each is a full BCCA chain).
+pub const MAX_REALIZATIONS: u32 = 1000;
+
+fn one() -> u32 {
+    1
+}
+
+fn is_one(k: &u32) -> bool {
+    *k == 1
 }
 
 /// How each collision is run.

@@ -186,3 +186,28 @@ fn time_steps_above_the_engine_limit_and_foreign_fit_materials_are_refused() {
         "{e}"
     );
 }
+
+/// `pebbles.realizations`: absent means 1 and leaves the hash of an old config unchanged (the
+/// key is not serialised at 1); 2 changes it; 0 and values above the cap are refused with the
+/// key, the value and the range.
+#[test]
+fn realizations_default_to_one_and_enter_the_hash() {
+    let text = ConfigSource::locate("smoke").unwrap().text;
+    assert!(
+        !text.contains("realizations"),
+        "the test needs a preset without the key"
+    );
+    let parse = |t: &str| src(t).parse();
+    let a = parse(&text).unwrap();
+    assert_eq!(a.pebbles.realizations, 1);
+    let with = |k: &str| text.replace("[pebbles]\n", &format!("[pebbles]\nrealizations = {k}\n"));
+    let one = parse(&with("1")).unwrap();
+    assert_eq!(a.numbers_hash(), one.numbers_hash());
+    let two = parse(&with("2")).unwrap();
+    assert_eq!(two.pebbles.realizations, 2);
+    assert_ne!(a.numbers_hash(), two.numbers_hash());
+    for bad in ["0", "1001"] {
+        let e = parse(&with(bad)).unwrap_err().to_string();
+        assert!(e.contains("pebbles.realizations") && e.contains(bad), "{e}");
+    }
+}

@@ -16,14 +16,30 @@ use super::super::store;
 /// Each fit's result (or why it failed), in [`FitKind::ALL`] order.
 pub(super) type Fits = Vec<(FitKind, Result<FitOutcome, String>)>;
 
-/// The fit data: the configured materials' points, fiducial ones only at v0 >= the threshold.
-pub fn fit_data(cfg: &SweepConfig, points: &[PointResult]) -> Vec<FitDatum> {
+/// The points the fits consider: the configured materials', fiducial ones only at v0 >= the
+/// threshold.
+fn fit_candidates<'a>(
+    cfg: &'a SweepConfig,
+    points: &'a [PointResult],
+) -> impl Iterator<Item = &'a PointResult> + 'a {
     points
         .iter()
         .filter(|p| cfg.fit.materials.contains(&p.material))
         .filter(|p| {
             p.pebble_kind == PebbleKind::EightCell || p.v0_cm_s >= cfg.fit.fiducial_v0_min_cm_s
         })
+}
+
+/// Candidates left out before the fits because they have no contact surface (`no_contact`).
+pub(super) fn no_contact_count(cfg: &SweepConfig, points: &[PointResult]) -> usize {
+    fit_candidates(cfg, points)
+        .filter(|p| !(p.measure.n_con > 0 && p.measure.a_over_rp > 0.0))
+        .count()
+}
+
+/// The fit data: the configured materials' points, fiducial ones only at v0 >= the threshold.
+pub fn fit_data(cfg: &SweepConfig, points: &[PointResult]) -> Vec<FitDatum> {
+    fit_candidates(cfg, points)
         // A collision without contact points has no contact surface to fit.
         .filter(|p| p.measure.n_con > 0 && p.measure.a_over_rp > 0.0)
         .map(|p| FitDatum {
@@ -42,6 +58,7 @@ pub fn fit_data(cfg: &SweepConfig, points: &[PointResult]) -> Vec<FitDatum> {
             n_con_norm: p.measure.n_con_norm,
             pebble_kind: p.pebble_kind.tag().to_string(),
             id: p.id.clone(),
+            realization: p.realization,
         })
         .collect()
 }
@@ -104,10 +121,25 @@ pub(super) fn write_fits_json(path: &Path, fits: &Fits) -> Result<(), String> {
         .iter()
         .map(|(k, r)| {
             let v = match r {
-                Ok(f) => serde_json::json!({
-                    "best": f.best, "sigma2_min": f.sigma2_min, "curve": f.curve,
-                    "paper_best": k.paper().0, "paper_sigma2_min": k.paper().1,
-                }),
+                Ok(f) => {
+                    let mut v = serde_json::json!({
+                        "best": f.best, "sigma2_min": f.sigma2_min, "curve": f.curve,
+                        "paper_best": k.paper().0, "paper_sigma2_min": k.paper().1,
+                        "n_used": f.n_used, "n_skipped": f.skipped.values().sum::<usize>(),
+                        "skipped": f.skipped,
+                    });
+                    match &f.interval {
+                        Some(Ok(i)) => {
+                            v["ci95_low"] = i.ci95_low.into();
+                            v["ci95_high"] = i.ci95_high.into();
+                            v["bootstrap_median"] = i.median.into();
+                            v["bootstrap"] = serde_json::to_value(i).unwrap_or_default();
+                        }
+                        Some(Err(e)) => v["bootstrap_error"] = e.as_str().into(),
+                        None => {}
+                    }
+                    v
+                }
                 Err(e) => serde_json::json!({ "error": e }),
             };
             (k.symbol(), v)

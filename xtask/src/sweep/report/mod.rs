@@ -8,6 +8,7 @@
 
 mod figures;
 mod fits;
+mod intervals;
 mod tables;
 
 use std::path::PathBuf;
@@ -94,6 +95,7 @@ pub fn build(
             .then(a.phi_s.total_cmp(&b.phi_s))
             .then(a.pebble_kind.cmp(&b.pebble_kind))
             .then(a.v0_cm_s.total_cmp(&b.v0_cm_s))
+            .then(a.realization.cmp(&b.realization))
             .then(a.orientation.cmp(&b.orientation))
     });
     let pebbles = records::load_pebbles(store).map_err(|e| e.to_string())?;
@@ -110,6 +112,10 @@ pub fn build(
     ));
 
     tables::write_points_csv(&results.join("points.csv"), &points)?;
+    intervals::write_point_stats_csv(
+        &results.join("point-stats.csv"),
+        &intervals::point_stats(&points),
+    )?;
     store::write_json(&results.join("points.json"), &points).map_err(|e| e.to_string())?;
     store::write_json(&results.join("pebbles.json"), &pebbles).map_err(|e| e.to_string())?;
     let data = fits::fit_data(cfg, &points);
@@ -156,6 +162,7 @@ pub fn build(
         runs: &runs,
         fits: &fits,
         data_len: data.len(),
+        no_contact: fits::no_contact_count(cfg, &points),
         figs: &figs,
         notes: &notes,
         comet: &comet.map_err(|e| e.to_string()),

@@ -19,6 +19,7 @@ pub(super) fn write_points_csv(path: &Path, points: &[PointResult]) -> Result<()
         "material",
         "phi_s",
         "pebble_kind",
+        "realization",
         "v0_cm_s",
         "orientation",
         "seed",
@@ -43,6 +44,7 @@ pub(super) fn write_points_csv(path: &Path, points: &[PointResult]) -> Result<()
             p.material.clone(),
             p.phi_s.to_string(),
             p.pebble_kind.tag().to_string(),
+            p.realization.to_string(),
             p.v0_cm_s.to_string(),
             p.orientation.to_string(),
             p.seed.to_string(),
@@ -107,6 +109,7 @@ pub(super) struct IndexInputs<'a> {
     pub(super) runs: &'a [RunRecord],
     pub(super) fits: &'a Fits,
     pub(super) data_len: usize,
+    pub(super) no_contact: usize,
     pub(super) figs: &'a Figs,
     pub(super) notes: &'a [String],
     pub(super) comet: &'a Result<serde_json::Value, String>,
@@ -153,28 +156,7 @@ pub(super) fn index_md(x: IndexInputs<'_>) -> String {
         cfg.fit.materials.join(", "),
         cfg.fit.fiducial_v0_min_cm_s
     );
-    let _ = writeln!(
-        s,
-        "| constant | this sweep | sigma^2 | paper | paper sigma^2 |"
-    );
-    let _ = writeln!(s, "|---|---|---|---|---|");
-    for (k, r) in x.fits {
-        let (pb, ps) = k.paper();
-        match r {
-            Ok(f) => {
-                let _ = writeln!(
-                    s,
-                    "| {} | {:.3} | {:.3} | {pb} | {ps} |",
-                    k.symbol(),
-                    f.best,
-                    f.sigma2_min
-                );
-            }
-            Err(e) => {
-                let _ = writeln!(s, "| {} | not fitted: {e} | | {pb} | {ps} |", k.symbol());
-            }
-        }
-    }
+    s.push_str(&super::intervals::fits_table(x.fits, x.no_contact));
     let _ = writeln!(
         s,
         "\nsigma^2 is a sum over points (Eq. C1), so it grows with the number of points; compare \
@@ -203,20 +185,21 @@ pub(super) fn index_md(x: IndexInputs<'_>) -> String {
     );
     let _ = writeln!(
         s,
-        "| material | phi_s | pebble | v0 (cm/s) | outcome | a/r_p | err | model | N_con | N_con (r_p/r0)^-2 | r_p (um) | monomers | steps | wall (s) |"
+        "| material | phi_s | pebble | realization | v0 (cm/s) | outcome | a/r_p | err | model | N_con | N_con (r_p/r0)^-2 | r_p (um) | monomers | steps | wall (s) |"
     );
     let _ = writeln!(
         s,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for (p, model) in x.points.iter().zip(x.model_at) {
         let m = &p.measure;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.4} | {:.3} | {} | {} | {:.1} |",
+            "| {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {} | {} | {:.4} | {:.3} | {} | {} | {:.1} |",
             p.material,
             p.phi_s,
             p.pebble_kind.tag(),
+            p.realization,
             p.v0_cm_s,
             m.outcome,
             m.a_over_rp,
@@ -231,6 +214,7 @@ pub(super) fn index_md(x: IndexInputs<'_>) -> String {
         );
     }
 
+    s.push_str(&super::intervals::scatter_md(x.points));
     let _ = writeln!(s, "\n## Prepared pebbles\n");
     let _ = writeln!(
         s,

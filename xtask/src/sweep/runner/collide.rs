@@ -65,6 +65,7 @@ impl Runner<'_> {
             phi_s: p.pebble.phi_s,
             pebble_kind: p.pebble.kind,
             pebble_id: p.pebble.id(),
+            realization: p.pebble.realization,
             v0_cm_s: p.v0_cm_s,
             orientation: p.orientation,
             seed: p.seed,

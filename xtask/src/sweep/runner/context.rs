@@ -2,7 +2,7 @@
 //! markers of its units (`docs/sweep.md`, "Output layout").
 
 use super::super::config::{ConfigSource, SweepConfig};
-use super::super::grid::{Grid, PebbleKey, PebbleKind};
+use super::super::grid::{realization_suffix, Grid, PebbleKey, PebbleKind};
 use super::super::lock::Lock;
 use super::super::progress::Progress;
 use super::super::records::{check_unit, Stored};
@@ -58,19 +58,24 @@ impl<'a> Runner<'a> {
         })
     }
 
-    /// Id of material `mi`'s BCCA cell.
-    pub(super) fn bcca_id(&self, mi: usize) -> String {
+    /// Id of material `mi`'s BCCA cell of realization `r` (`_r<r>` appended for r >= 1).
+    pub(super) fn bcca_id(&self, mi: usize, r: u32) -> String {
         format!(
-            "{}_bcca{}",
-            self.cfg.materials[mi].material.name, self.cfg.pebbles.cell_monomers
+            "{}_bcca{}{}",
+            self.cfg.materials[mi].material.name,
+            self.cfg.pebbles.cell_monomers,
+            realization_suffix(r)
         )
     }
 
-    /// Id of material `mi`'s cell compressed to `phi_s`.
-    pub(super) fn cell_id(&self, mi: usize, phi_s: f64) -> String {
+    /// Id of material `mi`'s cell of realization `r` compressed to `phi_s`.
+    pub(super) fn cell_id(&self, mi: usize, phi_s: f64, r: u32) -> String {
         format!(
-            "{}_cell{}_phi{}",
-            self.cfg.materials[mi].material.name, self.cfg.pebbles.cell_monomers, phi_s
+            "{}_cell{}_phi{}{}",
+            self.cfg.materials[mi].material.name,
+            self.cfg.pebbles.cell_monomers,
+            phi_s,
+            realization_suffix(r)
         )
     }
 
@@ -79,13 +84,14 @@ impl<'a> Runner<'a> {
         matches!(check_unit(&self.store, id), Stored::Valid(_))
     }
 
-    /// Key of material `mi`'s pebble of `kind` at `phi_s`.
-    pub(super) fn pebble_key(&self, mi: usize, phi_s: f64, kind: PebbleKind) -> PebbleKey {
+    /// Key of material `mi`'s pebble of `kind` at `phi_s` from realization `r`.
+    pub(super) fn pebble_key(&self, mi: usize, phi_s: f64, kind: PebbleKind, r: u32) -> PebbleKey {
         PebbleKey {
             material_index: mi,
             material: self.cfg.materials[mi].material.name.clone(),
             phi_s,
             kind,
+            realization: r,
         }
     }
 }

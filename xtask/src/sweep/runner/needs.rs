@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use super::super::grid::{PebbleKind, Point};
 use super::context::Runner;
 
-/// The preparation chain of one material.
+/// The preparation chain of one (material, realization).
 #[derive(Debug, Default)]
 pub(super) struct MaterialNeeds {
     /// phi_s -> the pebble kinds needed there.
@@ -28,16 +28,16 @@ impl Ord for OrdF64 {
 }
 
 impl Runner<'_> {
-    /// Which pebbles the given points need, per material.
+    /// Which pebbles the given points need, per (material, realization).
     pub(super) fn needs(
         &self,
         points: &[impl std::borrow::Borrow<Point>],
-    ) -> BTreeMap<usize, MaterialNeeds> {
-        let mut needs: BTreeMap<usize, MaterialNeeds> = BTreeMap::new();
+    ) -> BTreeMap<(usize, u32), MaterialNeeds> {
+        let mut needs: BTreeMap<(usize, u32), MaterialNeeds> = BTreeMap::new();
         for p in points {
             let key = &p.borrow().pebble;
             let kinds = needs
-                .entry(key.material_index)
+                .entry((key.material_index, key.realization))
                 .or_default()
                 .at
                 .entry(OrdF64(key.phi_s))
@@ -68,22 +68,22 @@ impl Runner<'_> {
     }
 
     /// Units (BCCA, cells, carved pebbles) that `needs` requires and that are not published.
-    pub(super) fn pending_units(&self, needs: &BTreeMap<usize, MaterialNeeds>) -> usize {
+    pub(super) fn pending_units(&self, needs: &BTreeMap<(usize, u32), MaterialNeeds>) -> usize {
         let mut n = 0;
-        for (&mi, need) in needs {
+        for (&(mi, r), need) in needs {
             let mut any_cell_pending = false;
             for phi in self.cell_phis(mi, need) {
-                if !self.unit_done(&self.cell_id(mi, phi)) {
+                if !self.unit_done(&self.cell_id(mi, phi, r)) {
                     n += 1;
                     any_cell_pending = true;
                 }
             }
-            if any_cell_pending && !self.unit_done(&self.bcca_id(mi)) {
+            if any_cell_pending && !self.unit_done(&self.bcca_id(mi, r)) {
                 n += 1;
             }
             for (phi, kinds) in &need.at {
                 for &kind in kinds {
-                    if !self.unit_done(&self.pebble_key(mi, phi.0, kind).id()) {
+                    if !self.unit_done(&self.pebble_key(mi, phi.0, kind, r).id()) {
                         n += 1;
                     }
                 }

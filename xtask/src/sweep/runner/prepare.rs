@@ -16,19 +16,19 @@ use super::needs::{MaterialNeeds, OrdF64};
 use super::options::SweepError;
 
 impl Runner<'_> {
-    /// Prepares every needed pebble; materials in parallel, each material's chain in order.
+    /// Prepares every needed pebble; (material, realization) chains in parallel, each in order.
     /// A material whose preparation fails does not stop the others: their points still run,
     /// and the failures are returned.
     pub(super) fn prepare(
         &self,
-        needs: &BTreeMap<usize, MaterialNeeds>,
+        needs: &BTreeMap<(usize, u32), MaterialNeeds>,
         monomer_steps: &mut f64,
     ) -> (usize, Vec<SweepError>) {
         let per_material: Vec<(usize, f64, Option<SweepError>)> = needs
             .par_iter()
-            .map(|(&mi, need)| {
+            .map(|(&(mi, r), need)| {
                 let (mut units, mut ms) = (0, 0.0);
-                let err = self.prepare_chain(mi, need, &mut units, &mut ms).err();
+                let err = self.prepare_chain(mi, r, need, &mut units, &mut ms).err();
                 (units, ms, err)
             })
             .collect();
@@ -45,10 +45,12 @@ impl Runner<'_> {
         (units, errors)
     }
 
-    /// One material's chain: BCCA, then each cell in phi_s order, carving where needed.
+    /// One (material, realization) chain: BCCA, then each cell in phi_s order, carving where
+    /// needed.
     fn prepare_chain(
         &self,
         mi: usize,
+        r: u32,
         need: &MaterialNeeds,
         units: &mut usize,
         ms: &mut f64,
@@ -56,10 +58,12 @@ impl Runner<'_> {
         let m = &self.cfg.materials[mi].material;
         let pebbles = self.cfg.materials[mi].pebble_config(&self.cfg.pebbles);
         let phis = self.cell_phis(mi, need);
-        let cells_pending = phis.iter().any(|p| !self.unit_done(&self.cell_id(mi, *p)));
-        let bcca_id = self.bcca_id(mi);
+        let cells_pending = phis
+            .iter()
+            .any(|p| !self.unit_done(&self.cell_id(mi, *p, r)));
+        let bcca_id = self.bcca_id(mi, r);
         if cells_pending && !self.unit_done(&bcca_id) {
-            let seed = bcca_seed(self.cfg.master_seed, m, self.cfg.pebbles.cell_monomers);
+            let seed = bcca_seed(self.cfg.master_seed, m, self.cfg.pebbles.cell_monomers, r);
             let info = self.unit(&bcca_id, "bcca", Some(seed), |dir| {
                 self.stages
                     .bcca(m, self.cfg.pebbles.cell_monomers, seed, dir)
@@ -70,7 +74,7 @@ impl Runner<'_> {
         let bcca_file = self.store.pebble_dir(&bcca_id).join("aggregate.json");
         let mut prev = bcca_file.clone();
         for phi in phis {
-            let cell_id = self.cell_id(mi, phi);
+            let cell_id = self.cell_id(mi, phi, r);
             if !self.unit_done(&cell_id) {
                 let input = if pebbles.chain_compression {
                     prev.clone()
@@ -86,7 +90,7 @@ impl Runner<'_> {
             let cell_file = self.store.pebble_dir(&cell_id).join("aggregate.json");
             if let Some(kinds) = need.at.get(&OrdF64(phi)) {
                 for &kind in kinds {
-                    let id = self.pebble_key(mi, phi, kind).id();
+                    let id = self.pebble_key(mi, phi, kind, r).id();
                     if !self.unit_done(&id) {
                         let info = self.unit(&id, "carve", None, |dir| {
                             self.stages.carve(&cell_file, kind, &pebbles, dir)

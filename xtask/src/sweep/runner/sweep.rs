@@ -137,11 +137,12 @@ impl Runner<'_> {
             }
         }
         let needs = if self.opts.prepare_only {
-            // The preparation stage is sharded by material (each material's compression is
-            // one sequential chain), not by point.
+            // The preparation stage is sharded by chain (each material's and realization's
+            // compression is one sequential chain; chain index mi K + r), not by point.
             let shard = self.opts.shard;
+            let k = self.cfg.pebbles.realizations as usize;
             let mut all = self.needs(&self.grid.points);
-            all.retain(|mi, _| shard.owns(*mi));
+            all.retain(|&(mi, r), _| shard.owns(mi * k + r as usize));
             all
         } else {
             // Every unit of this shard's pebble chains, not only the pending points': a
@@ -208,10 +209,10 @@ impl Runner<'_> {
 
         let compress_to: Vec<(usize, f64)> = needs
             .iter()
-            .filter_map(|(&mi, need)| {
+            .filter_map(|(&(mi, r), need)| {
                 let phis = self.cell_phis(mi, need);
                 phis.iter()
-                    .any(|p| !self.unit_done(&self.cell_id(mi, *p)))
+                    .any(|p| !self.unit_done(&self.cell_id(mi, *p, r)))
                     .then(|| (mi, phis.last().copied().unwrap_or(0.0)))
             })
             .collect();

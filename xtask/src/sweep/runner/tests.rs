@@ -126,6 +126,9 @@ impl Stages for Fake {
             best: 1.0 + d.len() as f64,
             sigma2_min: 0.5,
             curve: vec![[1.0, 1.0], [2.0, 0.5], [3.0, 1.0]],
+            n_used: d.len(),
+            skipped: Default::default(),
+            interval: None,
         })
     }
     fn plot_sigma2(&self, _: FitKind, _: &FitOutcome, path: &Path) -> Result<(), StageError> {

@@ -263,16 +263,24 @@ impl Stages for CrateStages {
         opts.c_min = range[0];
         opts.c_max = range[1];
         opts.c_for_phi_e = c_for_phi_e;
-        let r = match kind {
-            FitKind::C => contact_model::fit_c(&points, &opts),
-            FitKind::CCon => contact_model::fit_c_con(&points, &opts),
-            FitKind::C2 => contact_model::fit_c2(&points, &opts),
-        }
-        .map_err(|e| StageError::failed("fit", e))?;
+        let run = |pts: &[contact_model::FitPoint]| match kind {
+            FitKind::C => contact_model::fit_c(pts, &opts),
+            FitKind::CCon => contact_model::fit_c_con(pts, &opts),
+            FitKind::C2 => contact_model::fit_c2(pts, &opts),
+        };
+        let r = run(&points).map_err(|e| StageError::failed("fit", e))?;
+        let interval = Some(super::interval::bootstrap_interval(data, &points, run));
         Ok(FitOutcome {
             best: r.best,
             sigma2_min: r.sigma2_min,
             curve: r.curve,
+            n_used: r.n_used,
+            skipped: r
+                .skipped
+                .iter()
+                .map(|(k, n)| (k.key().to_string(), *n))
+                .collect(),
+            interval,
         })
     }
 
@@ -296,7 +304,12 @@ impl Stages for CrateStages {
             closed_form_best: None,
             c_min_feasible: None,
         };
-        contact_model::plot::plot_sigma2_curve(&r, path).map_err(|e| StageError::failed("plot", e))
+        let interval = match &fit.interval {
+            Some(Ok(i)) => Some([i.ci95_low, i.ci95_high]),
+            _ => None,
+        };
+        contact_model::plot::plot_sigma2_curve_with_interval(&r, interval, path)
+            .map_err(|e| StageError::failed("plot", e))
     }
 
     fn model_curve(

@@ -5,12 +5,13 @@
 //! a change of it, is a change to `stages/crates.rs` only.
 
 mod crates;
+mod interval;
 mod pipeline;
 mod types;
 
 pub use crates::{CrateStages, AGGREGATE_FILE};
 pub use pipeline::Stages;
 pub use types::{
-    CollisionMeasure, CollisionOutput, ConnectionSample, FitDatum, FitKind, FitOutcome, ModelPoint,
-    PebbleInfo, StageError,
+    CollisionMeasure, CollisionOutput, ConnectionSample, FitDatum, FitInterval, FitKind,
+    FitOutcome, ModelPoint, PebbleInfo, StageError,
 };

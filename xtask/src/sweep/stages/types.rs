@@ -162,6 +162,9 @@ pub struct FitDatum {
     pub pebble_kind: String,
     /// Sweep column: the point id.
     pub id: String,
+    /// Sweep column: the pebble's realization (the bootstrap resamples whole pebbles by it).
+    #[serde(default)]
+    pub realization: u32,
 }
 
 /// A fit's result.
@@ -173,6 +176,34 @@ pub struct FitOutcome {
     pub sigma2_min: f64,
     /// sigma^2 against the constant, for Fig. 8.
     pub curve: Vec<[f64; 2]>,
+    /// Points the fit used.
+    #[serde(default)]
+    pub n_used: usize,
+    /// Points the fit skipped, per reason (contact-model's `SkipReason` keys).
+    #[serde(default)]
+    pub skipped: std::collections::BTreeMap<String, usize>,
+    /// The bootstrap's 95 % interval, or why there is none.
+    #[serde(default)]
+    pub interval: Option<Result<FitInterval, String>>,
+}
+
+/// A bootstrap interval of a fitted constant (docs/contact-model.md §7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitInterval {
+    /// 2.5 % percentile.
+    pub ci95_low: f64,
+    /// Median.
+    pub median: f64,
+    /// 97.5 % percentile.
+    pub ci95_high: f64,
+    /// Replicates.
+    pub replicates: usize,
+    /// `pebbles` or `points`.
+    pub resample: String,
+    /// Pebbles or points resampled.
+    pub n_units: usize,
+    /// Replicate fits that failed.
+    pub n_failed: usize,
 }
 
 /// One point of a model curve.
