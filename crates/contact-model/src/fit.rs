@@ -23,7 +23,7 @@ use crate::model::{
     bracket_terms, compressed_volume_log, s_of, shape_eps_and_log_derivative, ContactModel, Model,
     C_DEFAULT,
 };
-use crate::skip::{merge_counts, point_reason, SkipCounts, SkipReason};
+use crate::skip::{merge_counts, SkipCounts, SkipReason};
 
 /// Which constant a fit determines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -271,6 +271,30 @@ impl FitResult {
         merge_counts(&mut self.skipped, more);
         self.n_skipped = self.skipped.values().sum();
     }
+}
+
+/// Why model 1 or 2 cannot describe `p` at all (before any constant is chosen), if it cannot.
+/// `n_con_norm` is checked only where `with_n_con` (the C_con fit).
+pub(crate) fn point_reason(p: &FitPoint, with_n_con: bool) -> Option<SkipReason> {
+    let values = [p.phi_s, p.v0_cm_s, p.a_over_rp];
+    if values.iter().any(|v| !v.is_finite()) || (with_n_con && !p.n_con_norm.is_finite()) {
+        return Some(SkipReason::NonFinite);
+    }
+    if !(p.phi_s > 0.0 && p.phi_s < crate::model::PHI_MAX && p.v0_cm_s > 0.0)
+        || (with_n_con && p.n_con_norm < 0.0)
+    {
+        return Some(SkipReason::OutOfRange);
+    }
+    if p.a_over_rp <= 0.0 {
+        return Some(SkipReason::NoContact);
+    }
+    if p.a_over_rp >= 1.0 {
+        return Some(SkipReason::AOverRpAtLeast1);
+    }
+    if with_n_con && p.n_con_norm == 0.0 {
+        return Some(SkipReason::NoContactPoints);
+    }
+    None
 }
 
 /// `n` log-spaced values from `lo` to `hi` inclusive (n >= 2, 0 < lo < hi).

@@ -5,9 +5,6 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::data::FitPoint;
-use crate::model::PHI_MAX;
-
 /// Why a data point was left out of a fit; the JSON keys of `skipped` (snake case).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -71,28 +68,4 @@ pub(crate) fn in_parentheses(counts: &SkipCounts) -> String {
     } else {
         format!(" (skipped: {})", describe(counts))
     }
-}
-
-/// Why model 1 or 2 cannot describe `p` at all (before any constant is chosen), if it cannot.
-/// `n_con_norm` is checked only where `with_n_con` (the C_con fit).
-pub(crate) fn point_reason(p: &FitPoint, with_n_con: bool) -> Option<SkipReason> {
-    let values = [p.phi_s, p.v0_cm_s, p.a_over_rp];
-    if values.iter().any(|v| !v.is_finite()) || (with_n_con && !p.n_con_norm.is_finite()) {
-        return Some(SkipReason::NonFinite);
-    }
-    if !(p.phi_s > 0.0 && p.phi_s < PHI_MAX && p.v0_cm_s > 0.0)
-        || (with_n_con && p.n_con_norm < 0.0)
-    {
-        return Some(SkipReason::OutOfRange);
-    }
-    if p.a_over_rp <= 0.0 {
-        return Some(SkipReason::NoContact);
-    }
-    if p.a_over_rp >= 1.0 {
-        return Some(SkipReason::AOverRpAtLeast1);
-    }
-    if with_n_con && p.n_con_norm == 0.0 {
-        return Some(SkipReason::NoContactPoints);
-    }
-    None
 }
