@@ -3,6 +3,8 @@
 //! * [`sweep`]: `cargo xtask sweep`, the paper's whole pipeline over a grid (see `docs/sweep.md`).
 //! * [`bench`]: `cargo xtask bench`, the engine and model benchmarks into `docs/performance.md`,
 //!   and the comparisons with LAMMPS (`bench vs-lammps`, `bench scaling`).
+//! * [`python_test`]: `cargo xtask python-test`, the Python wheel built, installed and tested.
 
 pub mod bench;
+pub mod python_test;
 pub mod sweep;

@@ -33,6 +33,9 @@ enum Cmd {
     /// Run the engine and model benchmarks (release builds) and write the table into
     /// docs/performance.md; or compare with LAMMPS (`bench vs-lammps`, `bench scaling`).
     Bench(BenchArgs),
+    /// Build the Python wheel (maturin), install it into a venv under target/ and run the
+    /// pytest suite in python/tests against this checkout's CLIs (docs/python.md).
+    PythonTest(xtask::python_test::PythonTestArgs),
 }
 
 #[derive(Args)]
@@ -81,6 +84,7 @@ fn main() -> ExitCode {
     let r = match cli.cmd {
         Cmd::Sweep(a) => sweep(a),
         Cmd::Bench(a) => xtask::bench::run(a),
+        Cmd::PythonTest(a) => xtask::python_test::run_python_test(&a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
