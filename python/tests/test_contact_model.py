@@ -131,6 +131,8 @@ def test_fit_matches_the_cli(tmp_path):
         CM.fit(data, "k")
     with pytest.raises(FileNotFoundError):
         CM.fit(tmp_path / "none.csv")
+    with pytest.raises(IsADirectoryError):
+        CM.fit(tmp_path)
     bad = tmp_path / "bad.csv"
     bad.write_text("material,phi_s\nice,0.2\n")
     with pytest.raises(ValueError, match="bad.csv"):

@@ -1,6 +1,6 @@
 //! Rust errors as Python exceptions with the Rust message: files that cannot be read or written
-//! are `OSError` (`FileNotFoundError`, `PermissionError` where the kind says so), everything else
-//! is `ValueError`.
+//! are `OSError` (`FileNotFoundError`, `PermissionError`, `IsADirectoryError` where the kind
+//! says so), everything else is `ValueError`.
 
 use std::io::ErrorKind;
 
@@ -8,7 +8,9 @@ use aggregate_gen::AggregateError;
 use comet67p::CometError;
 use contact_model::ModelError;
 use jkr_contact::MaterialError;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyIsADirectoryError, PyOSError, PyPermissionError, PyValueError,
+};
 use pyo3::PyErr;
 
 use crate::ReadError;
@@ -18,6 +20,7 @@ pub(crate) fn os_error(kind: ErrorKind, msg: String) -> PyErr {
     match kind {
         ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
         ErrorKind::PermissionDenied => PyPermissionError::new_err(msg),
+        ErrorKind::IsADirectory => PyIsADirectoryError::new_err(msg),
         _ => PyOSError::new_err(msg),
     }
 }

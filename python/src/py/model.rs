@@ -2,6 +2,7 @@
 //! docs/contact-model.md), vectorised over the velocity or a/r_p argument, and the fits of
 //! C, C_con, C_2 (App. C). Same code path as the `contact-model` CLI, so the same bits.
 
+use std::io::ErrorKind;
 use std::path::PathBuf;
 
 use contact_model::{
@@ -249,12 +250,21 @@ fn fit<'py>(
         }
     };
     // An unreadable file is an OSError; the crate reports every data problem as one kind.
-    std::fs::metadata(&data).map_err(|e| {
-        errors::os_error(
-            e.kind(),
-            format!("cannot read data file {}: {e}", data.display()),
-        )
-    })?;
+    std::fs::File::open(&data)
+        .and_then(|f| f.metadata())
+        .and_then(|m| {
+            if m.is_dir() {
+                Err(std::io::Error::new(ErrorKind::IsADirectory, "is a folder"))
+            } else {
+                Ok(())
+            }
+        })
+        .map_err(|e| {
+            errors::os_error(
+                e.kind(),
+                format!("cannot read data file {}: {e}", data.display()),
+            )
+        })?;
     let mut opts = FitOptions::default_for(target);
     opts.c_min = c_min.unwrap_or(opts.c_min);
     opts.c_max = c_max.unwrap_or(opts.c_max);
