@@ -128,7 +128,9 @@ pub fn run_python_test(args: &PythonTestArgs) -> Result<(), String> {
     let venv = target.join("python-venv");
     let bin = venv.join("bin");
     if !bin.join("python").exists() {
-        run(Command::new(&python).args(["-m", "venv"]).arg(&venv))?;
+        run(Command::new(&python).args(["-m", "venv"]).arg(&venv)).map_err(|e| {
+            format!("{e}: python-test needs the venv module (Debian: apt-get install python3-venv)")
+        })?;
     }
     let vpy = bin.join("python");
     run(Command::new(&vpy).args([
