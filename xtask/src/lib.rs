@@ -5,7 +5,9 @@
 //!   and the comparisons with LAMMPS (`bench vs-lammps`, `bench scaling`).
 //! * [`slurm_check`]: `cargo xtask slurm-check`, the sweep's Slurm scripts on a real
 //!   single-node Slurm.
+//! * [`python_test`]: `cargo xtask python-test`, the Python wheel built, installed and tested.
 
 pub mod bench;
+pub mod python_test;
 pub mod slurm_check;
 pub mod sweep;

@@ -38,6 +38,9 @@ enum Cmd {
     /// localhost, run the smoke sweep through the emitted scripts, cancel and resubmit a task,
     /// and check the results equal a local run's; tears the daemons down. Needs root.
     SlurmCheck(xtask::slurm_check::SlurmCheckArgs),
+    /// Build the Python wheel (maturin), install it into a venv under target/ and run the
+    /// pytest suite in python/tests against this checkout's CLIs (docs/python.md).
+    PythonTest(xtask::python_test::PythonTestArgs),
 }
 
 #[derive(Args)]
@@ -94,6 +97,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(a) => sweep(a),
         Cmd::Bench(a) => xtask::bench::run(a),
         Cmd::SlurmCheck(a) => xtask::slurm_check::run(a),
+        Cmd::PythonTest(a) => xtask::python_test::run_python_test(&a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
