@@ -41,13 +41,20 @@ enum Cmd {
     /// Build the Python wheel (maturin), install it into a venv under target/ and run the
     /// pytest suite in python/tests against this checkout's CLIs (docs/python.md).
     PythonTest(xtask::python_test::PythonTestArgs),
+    /// The test suite (README, .ci/run): installs the cross-checks' tools when missing, runs
+    /// `cargo test --workspace` requiring them, then `python-test` and `slurm-check`.
+    Test(xtask::test_all::TestArgs),
 }
 
 #[derive(Args)]
 struct SweepArgs {
-    /// Preset (smoke, quick, paper) or the path of a TOML config (copy a preset from
+    /// Preset (smoke, quick, fiducial, paper) or the path of a TOML config (copy a preset from
     /// xtask/presets/ or print one with --print-config).
-    #[arg(long, default_value = "quick", value_name = "smoke|quick|paper|FILE")]
+    #[arg(
+        long,
+        default_value = "quick",
+        value_name = "smoke|quick|fiducial|paper|FILE"
+    )]
     preset: String,
     /// Results folder [default: sweep-out/<config name>].
     #[arg(long, value_name = "DIR")]
@@ -98,6 +105,7 @@ fn main() -> ExitCode {
         Cmd::Bench(a) => xtask::bench::run(a),
         Cmd::SlurmCheck(a) => xtask::slurm_check::run(a),
         Cmd::PythonTest(a) => xtask::python_test::run_python_test(&a),
+        Cmd::Test(a) => xtask::test_all::run(&a),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

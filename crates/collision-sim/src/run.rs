@@ -340,6 +340,8 @@ impl CollisionRun {
         )?;
         self.movie = Some(movie);
         Ok(self)
+    }
+
     /// The warning about a starting state not at rest, if any (crate::guards).
     pub fn initial_warning(&self) -> Option<String> {
         self.initial_state.warning()

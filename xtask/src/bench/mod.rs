@@ -19,6 +19,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
+pub(crate) use engine::on_path;
 pub use suites::{flatten, splice, workspace_root, BenchError, Row, Suite, BEGIN, END, SUITES};
 pub use threads::{ThreadCounts, ThreadsArgs};
 

@@ -267,6 +267,9 @@ impl Engine {
                 time_s: s.time_s,
                 steps: s.steps,
                 rebuilds: s.rebuilds,
+                // Path counts are test diagnostics (`test_hooks.rs`), not state: they restart.
+                parallel_searches: 0,
+                ring_passes: 0,
             },
         };
         engine.index_pairs();

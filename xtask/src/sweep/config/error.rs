@@ -4,7 +4,9 @@
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// `--preset NAME` that is neither a committed preset nor an existing file.
-    #[error("unknown preset '{0}': use smoke, quick, paper or the path of a TOML config file")]
+    #[error(
+        "unknown preset '{0}': use smoke, quick, fiducial, paper or the path of a TOML config file"
+    )]
     UnknownPreset(String),
     /// The config file could not be read.
     #[error("cannot read config file {path}: {source}")]

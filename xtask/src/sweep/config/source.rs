@@ -8,6 +8,7 @@ use super::error::ConfigError;
 pub const PRESETS: &[(&str, &str)] = &[
     ("smoke", include_str!("../../../presets/smoke.toml")),
     ("quick", include_str!("../../../presets/quick.toml")),
+    ("fiducial", include_str!("../../../presets/fiducial.toml")),
     ("paper", include_str!("../../../presets/paper.toml")),
 ];
 
