@@ -87,7 +87,7 @@ fn check(p: &PairCollision) -> Result<(), EngineError> {
         return Err(EngineError::Parameter {
             name: "dt_over_tc",
             value: p.dt_over_tc,
-            allowed: "in (0, 0.3] (MAX_DT_OVER_TC, the engine's stability limit)",
+            allowed: "in (0, 0.3] (the engine's stability limit)",
         });
     }
     Ok(())

@@ -96,7 +96,7 @@ fn bad_input_exits_non_zero_with_the_value_named() {
                 "--dt-over-tc",
                 "0.9",
             ],
-            "dt_s",
+            "dt_over_tc = 0.9",
         ),
         (
             vec![
