@@ -330,10 +330,27 @@ fn json_field(stdout: &str, key: &str) -> Result<serde_json::Value, String> {
     v.get(key).cloned().ok_or(format!("no key {key}"))
 }
 
+/// Keys whose `null` means "not set" or "no such point", not a lost number: the comet
+/// parameters' optional overrides and the phi_p where P_comp = P_c,p when the curves do not
+/// cross (docs/comet67p.md).
+const OPTIONAL_KEYS: &[&str] = &["r0_cm", "contact_c", "phi_p_p_comp_equals_p_cp"];
+
 fn no_null(stdout: &str) -> Result<(), String> {
-    (!stdout.contains("null"))
+    fn walk(key: &str, v: &serde_json::Value, bad: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Null if !OPTIONAL_KEYS.contains(&key) => bad.push(key.to_string()),
+            serde_json::Value::Object(m) => m.iter().for_each(|(k, v)| walk(k, v, bad)),
+            serde_json::Value::Array(a) => a.iter().for_each(|v| walk(key, v, bad)),
+            _ => {}
+        }
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(stdout.trim()).map_err(|e| format!("stdout is not JSON: {e}"))?;
+    let mut bad = Vec::new();
+    walk("", &v, &mut bad);
+    bad.is_empty()
         .then_some(())
-        .ok_or("null in the JSON output".into())
+        .ok_or(format!("null in the JSON output at {bad:?}"))
 }
 
 #[rustfmt::skip]
