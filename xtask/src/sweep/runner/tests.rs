@@ -253,10 +253,11 @@ fn chained_compression_runs_each_phi_once() {
     run_sweep(&src, &cfg, &opts(dir.path(), Shard::ALL), &fake).unwrap();
     let cells: usize = cfg.materials.iter().map(|m| m.phi_s.len()).sum();
     assert_eq!(fake.compressions.load(Ordering::SeqCst), cells);
-    // ice phi 0.3 was compressed from the previous cell of the chain, and so on back to the
-    // BCCA (the fake writes each input's text followed by the new phi).
+    // ice's last phi was compressed from the previous cell of the chain, and so on back to
+    // the BCCA (the fake writes each input's text followed by the new phi).
+    let last = cfg.materials[0].phi_s.last().unwrap();
     let agg = std::fs::read_to_string(dir.path().join(format!(
-        "pebbles/ice_cell{}_phi0.3/aggregate.json",
+        "pebbles/ice_cell{}_phi{last}/aggregate.json",
         cfg.pebbles.cell_monomers
     )))
     .unwrap();
