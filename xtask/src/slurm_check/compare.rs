@@ -100,8 +100,11 @@ pub(crate) fn same_results(local: &Path, cluster: &Path) -> Result<usize, CheckE
     let mut n = 0;
     for f in files {
         let name = f.file_name().and_then(|n| n.to_str()).unwrap_or("");
-        if name == "checksums.json" || name.ends_with(".svg") {
-            // Checksums hash the timing fields; the SVG figure is drawn from the same files.
+        if name == "checksums.json" || name.ends_with(".svg") || name == "strip.png" {
+            // Checksums hash the timing fields; the SVG figure is drawn from the same files;
+            // the preview strip keeps its panels in memory, so a task resumed from a
+            // checkpoint (the requeued one) draws them from the resume on: a preview, not a
+            // result.
             continue;
         }
         let rel = f.strip_prefix(local).unwrap_or(&f);
